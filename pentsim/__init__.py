@@ -1,0 +1,1 @@
+"""pentsim: a cycle-approximate Pentium MMX (P55C) simulator for MASM listings."""

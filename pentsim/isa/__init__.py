@@ -1,0 +1,1 @@
+"""The instruction set: operand forms, semantics and timing classes."""

@@ -1,0 +1,69 @@
+"""Which mnemonics pentsim accepts, by family, and the MASM aliases that name the same one.
+
+The assembler rejects anything not listed here (with close matches), so an unknown
+mnemonic can never be mistaken for a label. `canonical()` maps an alias (JZ, SAL, SETNAE …)
+to the one name the rest of the simulator uses (JE, SHL, SETB …), which is also the name the
+encoder knows it by.
+"""
+
+from __future__ import annotations
+
+CONDITIONS = (
+    "o", "no", "b", "ae", "e", "ne", "be", "a", "s", "ns", "p", "np", "l", "ge", "le", "g",
+)
+
+CONDITION_ALIASES = {
+    "c": "b", "nae": "b", "nc": "ae", "nb": "ae", "z": "e", "nz": "ne", "na": "be",
+    "nbe": "a", "pe": "p", "po": "np", "nge": "l", "nl": "ge", "ng": "le", "nle": "g",
+}
+
+INTEGER = (
+    "mov", "movzx", "movsx", "lea", "xchg", "push", "pop",
+    "add", "adc", "sub", "sbb", "inc", "dec", "neg", "not", "and", "or", "xor", "test", "cmp",
+    "shl", "shr", "sar", "rol", "ror", "rcl", "rcr", "shld", "shrd",
+    "mul", "imul", "div", "idiv", "cbw", "cwde", "cwd", "cdq",
+    *(f"set{cc}" for cc in CONDITIONS), *(f"j{cc}" for cc in CONDITIONS),
+    "jmp", "call", "ret", "loop", "jecxz", "nop", "clc", "stc", "cld", "std",
+)
+
+MMX = (
+    "emms", "movd", "movq", "packsswb", "packssdw", "packuswb",
+    "paddb", "paddw", "paddd", "paddsb", "paddsw", "paddusb", "paddusw", "pand", "pandn",
+    "pcmpeqb", "pcmpeqw", "pcmpeqd", "pcmpgtb", "pcmpgtw", "pcmpgtd",
+    "pmaddwd", "pmulhw", "pmullw", "por", "psllw", "pslld", "psllq", "psraw", "psrad",
+    "psrlw", "psrld", "psrlq", "psubb", "psubw", "psubd", "psubsb", "psubsw", "psubusb",
+    "psubusw", "punpckhbw", "punpckhwd", "punpckhdq", "punpcklbw", "punpcklwd", "punpckldq",
+    "pxor",
+)
+
+X87 = (
+    "fld", "fild", "fst", "fstp", "fist", "fistp", "fldcw", "fnstcw", "fstcw", "fnstsw",
+    "fstsw", "fldz", "fld1", "fldpi", "fadd", "faddp", "fiadd", "fsub", "fsubr", "fsubp",
+    "fsubrp", "fisub", "fmul", "fmulp", "fimul", "fdiv", "fdivr", "fdivp", "fdivrp", "fxch",
+    "fchs", "fabs", "fsqrt", "fcom", "fcomp", "fcompp", "ftst", "frndint", "fninit", "finit",
+    "fwait",
+)
+
+ALIASES = {
+    **{f"j{a}": f"j{c}" for a, c in CONDITION_ALIASES.items()},
+    **{f"set{a}": f"set{c}" for a, c in CONDITION_ALIASES.items()},
+    "sal": "shl",
+    "retn": "ret",
+    "wait": "fwait",
+}
+
+FAMILY: dict[str, str] = {
+    **{m: "int" for m in INTEGER},
+    **{m: "mmx" for m in MMX},
+    **{m: "x87" for m in X87},
+}
+
+ALL_SPELLINGS: frozenset[str] = frozenset(FAMILY) | frozenset(ALIASES)
+
+
+def canonical(mnemonic: str) -> str | None:
+    """The simulator's name for `mnemonic` (any case), or None if pentsim does not know it."""
+    m = mnemonic.lower()
+    if m in FAMILY:
+        return m
+    return ALIASES.get(m)

@@ -1,0 +1,79 @@
+"""Errors in a listing, reported the way a compiler reports them.
+
+Every mistake in a user's listing becomes a `MasmError` that knows where it is, so the CLI
+can print `file:line:col: message`, the source line, a caret under the column, and what was
+expected, and never a Python traceback.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass(frozen=True, slots=True)
+class SourceLoc:
+    """A position in a listing: file, 1-based line and column, and the text of that line."""
+
+    path: str
+    line: int
+    column: int
+    text: str = ""
+
+    def __str__(self) -> str:
+        return f"{self.path}:{self.line}:{self.column}"
+
+
+class PentsimError(Exception):
+    """Base of every error that is the user's to fix (bad listing, bad run, bad option)."""
+
+
+class MasmError(PentsimError):
+    """A listing the assembler cannot accept, with its location and a hint."""
+
+    def __init__(self, message: str, loc: SourceLoc | None = None, hint: str = ""):
+        super().__init__(message)
+        self.message = message
+        self.loc = loc
+        self.hint = hint
+
+    def __str__(self) -> str:
+        return self.render()
+
+    def render(self) -> str:
+        """The full report: `file:line:col: error: message`, the line, a caret, the hint."""
+        if self.loc is None:
+            head = f"error: {self.message}"
+            return head + (f"\n  {self.hint}" if self.hint else "")
+        lines = [f"{self.loc}: error: {self.message}"]
+        if self.loc.text:
+            source = self.loc.text.rstrip("\n").expandtabs(8)
+            caret_col = len(self.loc.text[: self.loc.column - 1].expandtabs(8))
+            lines += [f"    {source}", "    " + " " * caret_col + "^"]
+        if self.hint:
+            lines.append(f"  {self.hint}")
+        return "\n".join(lines)
+
+
+def close_matches(word: str, candidates: Iterable[str], n: int = 3) -> list[str]:
+    """Up to `n` candidates that look like `word` (case-insensitive), best first."""
+    by_lower = {c.lower(): c for c in candidates}
+    found = difflib.get_close_matches(word.lower(), list(by_lower), n=n, cutoff=0.6)
+    return [by_lower[f] for f in found]
+
+
+def did_you_mean(word: str, candidates: Iterable[str]) -> str:
+    """A 'did you mean' hint, or '' when nothing is close."""
+    matches = close_matches(word, candidates)
+    return f"did you mean {', '.join(matches)}?" if matches else ""
+
+
+def line_text(path: str | Path, line: int, cache: dict[str, list[str]] | None = None) -> str:
+    """The text of `line` in `path` ('' if it cannot be read), for error carets."""
+    try:
+        lines = (cache or {}).get(str(path)) or Path(path).read_text(errors="replace").splitlines()
+    except OSError:
+        return ""
+    return lines[line - 1] if 0 < line <= len(lines) else ""

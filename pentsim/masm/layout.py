@@ -1,0 +1,430 @@
+"""Statements to a Program: INCLUDEs, segments, symbols, data bytes, addresses, encodings.
+
+Layout runs in passes, the way a two-pass assembler does, plus branch relaxation:
+1. expand INCLUDEs and walk the statements once, assigning each to a segment and defining
+   every label, variable and equate (so forward references work);
+2. place the segments one after another from `BASE` (each on a 4 KiB page) and give every
+   item an address, with each instruction at its current length estimate;
+3. encode every instruction at its address; if any length changed, place and encode again
+   (jumps start short and grow only when their target is out of reach);
+4. emit the data bytes, which may refer to any address.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pentsim.isa import mnemonics
+from pentsim.masm import ast
+from pentsim.masm.encode import encode
+from pentsim.masm.errors import MasmError, SourceLoc, did_you_mean
+from pentsim.masm.operands import (
+    PTR_SIZES,
+    Scope,
+    constant,
+    evaluate,
+    expand_implied,
+    int_bytes,
+    real_bytes,
+    to_operand,
+)
+from pentsim.masm.parser import parse_file, parse_text
+from pentsim.masm.program import (
+    DataItem,
+    Imm,
+    Instr,
+    Mem,
+    Operand,
+    Proc,
+    Program,
+    SegmentImage,
+    Symbol,
+)
+
+BASE = 0x00400000
+PAGE = 0x1000
+DATA_SIZES = {"db": 1, "sbyte": 1, "byte": 1, "dw": 2, "sword": 2, "word": 2, "dd": 4,
+              "sdword": 4, "dword": 4, "real4": 4, "df": 6, "fword": 6, "dq": 8, "qword": 8,
+              "real8": 8, "dt": 10, "tbyte": 10, "real10": 10}
+_BRANCHES = {f"j{cc}" for cc in mnemonics.CONDITIONS} | {"jmp", "call", "loop", "jecxz"}
+_MAX_PASSES = 16
+
+
+def assemble(path: str | Path) -> Program:
+    """Parse and lay out the listing at `path`, following its INCLUDEs."""
+    files: list[str] = []
+    statements = _expand(Path(path), files, ())
+    return _Layout(str(path), statements, files).run()
+
+
+def assemble_text(text: str, path: str = "<string>") -> Program:
+    """Lay out a listing given as text; INCLUDEs are relative to `path`'s directory."""
+    files = [path]
+    statements = _follow(parse_text(text, path), Path(path), files, ())
+    return _Layout(path, statements, files).run()
+
+
+def _expand(path: Path, files: list[str], stack: tuple[Path, ...],
+            loc: SourceLoc | None = None) -> list[ast.Statement]:
+    resolved = path.resolve()
+    if resolved in stack:
+        raise MasmError(f"{path} INCLUDEs itself", loc)
+    if not path.is_file():
+        raise MasmError(f"cannot find {path}", loc, "INCLUDE paths are relative to the file "
+                        "that includes them" if loc else "")
+    files.append(str(path))
+    return _follow(parse_file(path), path, files, (*stack, resolved))
+
+
+def _follow(statements: list[ast.Statement], path: Path, files: list[str],
+            stack: tuple[Path, ...]) -> list[ast.Statement]:
+    out: list[ast.Statement] = []
+    for st in statements:
+        if isinstance(st, ast.Include):
+            out.extend(_expand(path.parent / st.filename, files, stack, st.loc))
+        else:
+            out.append(st)
+    return out
+
+
+@dataclass
+class _Seg:
+    name: str
+    items: list = field(default_factory=list)  # (statement, size estimate) in order
+    is_code: bool = False
+    base: int = 0
+    size: int = 0
+
+
+@dataclass
+class _Item:
+    """One statement placed in a segment, with its address and size in the current pass."""
+
+    statement: ast.Statement
+    segment: _Seg
+    position: int  # index in the statement list, for `=` redefinitions
+    address: int = 0
+    size: int = 0
+    encoding: bytes = b""
+    operands: tuple = ()
+    mnemonic: str = ""
+    proc: str | None = None
+    regions: tuple[str, ...] = ()
+
+
+class _Layout:
+    def __init__(self, path: str, statements: list[ast.Statement], files: list[str]):
+        self.path = path
+        self.statements = statements
+        self.files = files
+        self.segments: dict[str, _Seg] = {}
+        self.items: list[_Item] = []
+        self.labels: dict[str, _Item] = {}  # lower-case name -> defining item
+        self.label_names: dict[str, str] = {}
+        self.equates: dict[str, list[tuple[int, ast.Assign]]] = {}
+        self.externs: dict[str, SourceLoc] = {}
+        self.procs: dict[str, tuple[_Item, _Item | None]] = {}
+        self.entry: str | None = None
+
+    # ---- pass 1: segments, names --------------------------------------------------------
+    def run(self) -> Program:
+        self._collect()
+        self._place_and_encode()
+        return self._program()
+
+    def _collect(self) -> None:
+        current: _Seg | None = None
+        open_procs: list[tuple[str, _Item]] = []
+        regions: list[str] = []
+        for position, st in enumerate(self.statements):
+            match st:
+                case ast.DotDirective(".data" | ".data?" | ".const"):
+                    current = self._segment("_DATA")
+                case ast.DotDirective(".code"):
+                    current = self._segment("_TEXT")
+                case ast.DotDirective():
+                    pass  # .586, .MMX, .MODEL: the simulated CPU is fixed
+                case ast.Segment(name):
+                    current = self._segment(name)
+                case ast.Ends(name):
+                    if current is None or current.name.lower() != name.lower():
+                        raise MasmError(f"{name} ENDS without a matching SEGMENT", st.loc)
+                    current = None
+                case ast.Assign():
+                    self._define_equate(position, st)
+                case ast.Public():
+                    pass  # every symbol is visible to the runner anyway
+                case ast.Extern(names):
+                    for name, _ in names:
+                        self.externs[name.lower()] = st.loc
+                case ast.End(entry):
+                    self.entry = entry
+                    break
+                case ast.RegionBegin(name):
+                    regions.append(name)
+                case ast.RegionEnd():
+                    if not regions:
+                        raise MasmError("PMMX-END without a PMMX-BEGIN", st.loc)
+                    regions.pop()
+                case _:
+                    if current is None:
+                        raise MasmError("this must be inside a segment", _loc(st),
+                                        "put .DATA or .CODE (or NAME SEGMENT) before it")
+                    item = _Item(st, current, position, regions=tuple(regions),
+                                 proc=open_procs[-1][0] if open_procs else None)
+                    self._add(item, open_procs)
+        if open_procs:
+            name, item = open_procs[-1]
+            raise MasmError(f"PROC {name} has no ENDP", _loc(item.statement))
+
+    def _add(self, item: _Item, open_procs: list[tuple[str, _Item]]) -> None:
+        st = item.statement
+        if isinstance(st, ast.Proc):
+            self._define_label(st.name, item, st.loc)
+            open_procs.append((st.name, item))
+        elif isinstance(st, ast.Endp):
+            if not open_procs or open_procs[-1][0].lower() != st.name.lower():
+                raise MasmError(f"{st.name} ENDP does not close an open PROC", st.loc)
+            name, start = open_procs.pop()
+            self.procs[name.lower()] = (start, item)
+        elif isinstance(st, ast.Label | ast.LabelDirective):
+            self._define_label(st.name, item, st.loc)
+        elif isinstance(st, ast.DataDef) and st.name:
+            self._define_label(st.name, item, st.loc)
+        elif isinstance(st, ast.Instruction):
+            item.segment.is_code = True
+            self._check_mnemonic(st)
+        self.items.append(item)
+        item.segment.items.append(item)
+
+    def _segment(self, name: str) -> _Seg:
+        return self.segments.setdefault(name.lower(), _Seg(name))
+
+    def _define_label(self, name: str, item: _Item, loc: SourceLoc) -> None:
+        key = name.lower()
+        if key in self.labels or key in self.equates:
+            prev = self.labels.get(key)
+            where = f" (first defined at {_loc(prev.statement)})" if prev else ""
+            raise MasmError(f"{name} is defined twice{where}", loc)
+        self.labels[key] = item
+        self.label_names[key] = name
+
+    def _define_equate(self, position: int, st: ast.Assign) -> None:
+        key = st.name.lower()
+        if key in self.labels:
+            raise MasmError(f"{st.name} is already a label", st.loc)
+        previous = self.equates.setdefault(key, [])
+        if previous and (st.fixed or previous[-1][1].fixed):
+            raise MasmError(f"{st.name} EQU cannot be redefined", st.loc)
+        previous.append((position, st))
+
+    def _check_mnemonic(self, st: ast.Instruction) -> None:
+        if mnemonics.canonical(st.mnemonic) is None:
+            hint = did_you_mean(st.mnemonic, mnemonics.ALL_SPELLINGS)
+            if not st.operands:
+                hint = (hint + " " if hint else "") + "(a label needs a colon: NAME:)"
+            raise MasmError(f"unknown mnemonic {st.mnemonic.upper()}", st.loc, hint)
+
+    # ---- names ------------------------------------------------------------------------
+    def _scope(self, item: _Item | None, here: int, position: int) -> Scope:
+        def lookup(name: str, loc: SourceLoc) -> Symbol | int:
+            return self._lookup(name, loc, position)
+
+        return Scope(lookup, here)
+
+    def _lookup(self, name: str, loc: SourceLoc, position: int,
+                busy: frozenset[str] = frozenset()) -> Symbol | int:
+        key = name.lower()
+        if key in self.labels:
+            return self._symbol(key)
+        if key in self.equates:
+            if key in busy:
+                raise MasmError(f"{name} is defined in terms of itself", loc)
+            defs = self.equates[key]
+            chosen = next((st for pos, st in reversed(defs) if pos < position), defs[0][1])
+            scope = Scope(lambda n, lc: self._lookup(n, lc, position, busy | {key}), 0)
+            return constant(chosen.expr, scope, chosen.loc, f"value of {chosen.name}")
+        if key in self.externs:
+            return Symbol(name, "extern", 0, loc=self.externs[key])
+        names = list(self.label_names.values()) + [d[0][1].name for d in self.equates.values()]
+        raise MasmError(f"undefined symbol {name}", loc, did_you_mean(name, names))
+
+    def _symbol(self, key: str) -> Symbol:
+        item = self.labels[key]
+        st = item.statement
+        name = self.label_names[key]
+        if isinstance(st, ast.DataDef):
+            return Symbol(name, "data", item.address, DATA_SIZES[st.kind], item.size,
+                          item.segment.name, st.loc)
+        if isinstance(st, ast.LabelDirective) and st.type in PTR_SIZES:
+            return Symbol(name, "data", item.address, PTR_SIZES[st.type], 0,
+                          item.segment.name, st.loc)
+        return Symbol(name, "code", item.address, 0, 0, item.segment.name, _loc(st))
+
+    # ---- passes 2 and 3: addresses and encodings --------------------------------------
+    def _place_and_encode(self) -> None:
+        for item in self.items:
+            item.size = self._size_estimate(item)
+        for _ in range(_MAX_PASSES):
+            self._place()
+            changed = False
+            for item in self.items:
+                if isinstance(item.statement, ast.Instruction):
+                    self._encode(item)
+                    changed |= len(item.encoding) != item.size
+                    item.size = len(item.encoding)
+            if not changed:
+                return
+        raise MasmError("instruction lengths do not settle (a jump at the limit of its range?)")
+
+    def _place(self) -> None:
+        address = BASE
+        for seg in self.segments.values():
+            seg.base = address
+            for item in seg.items:
+                if isinstance(item.statement, ast.Align):
+                    n = constant(item.statement.expr, self._scope(item, address, item.position),
+                                 item.statement.loc, "alignment")
+                    if n <= 0 or n & (n - 1):
+                        raise MasmError(f"ALIGN {n} is not a power of two", item.statement.loc)
+                    item.size = -address % n
+                item.address = address
+                address += item.size
+            seg.size = address - seg.base
+            address = (address + PAGE - 1) // PAGE * PAGE + (PAGE if seg.size == 0 else 0)
+
+    def _size_estimate(self, item: _Item) -> int:
+        st = item.statement
+        if isinstance(st, ast.DataDef):
+            return self._data_size(st, item)
+        if isinstance(st, ast.Instruction):
+            return 2
+        return 0
+
+    def _encode(self, item: _Item) -> None:
+        st = item.statement
+        mnemonic = mnemonics.canonical(st.mnemonic)
+        scope = self._scope(item, item.address, item.position)
+        branch = mnemonic in _BRANCHES
+        ops = [to_operand(evaluate(e, scope, st.loc), st.loc, branch) for e in st.operands]
+        mnemonic, ops = expand_implied(mnemonic, ops)
+        _check_imm_sizes(mnemonic, ops, st.loc)
+        item.encoding, item.operands = encode(mnemonic, tuple(ops), item.address, st.loc)
+        item.mnemonic = mnemonic
+
+    # ---- data -------------------------------------------------------------------------
+    def _data_size(self, st: ast.DataDef, item: _Item) -> int:
+        unit = DATA_SIZES[st.kind]
+        scope = self._scope(item, 0, item.position)
+        return sum(self._item_count(x, unit, scope, st.loc) for x in st.items) * unit
+
+    def _item_count(self, x, unit: int, scope: Scope, loc: SourceLoc) -> int:
+        if isinstance(x, ast.Dup):
+            count = constant(x.count, scope, loc, "DUP count")
+            if count < 0:
+                raise MasmError(f"DUP count {count} is negative", loc)
+            return count * sum(self._item_count(i, unit, scope, loc) for i in x.items)
+        if isinstance(x, ast.Str) and unit == 1:
+            return max(1, len(x.text))
+        return 1
+
+    def _data_bytes(self, item: _Item) -> bytes:
+        st = item.statement
+        unit = DATA_SIZES[st.kind]
+        scope = self._scope(item, item.address, item.position)
+        out = bytearray()
+        for x in st.items:
+            out += self._item_bytes(x, unit, scope, st.loc, st.kind)
+        return bytes(out)
+
+    def _item_bytes(self, x, unit: int, scope: Scope, loc: SourceLoc, kind: str) -> bytes:
+        if isinstance(x, ast.Dup):
+            count = constant(x.count, scope, loc, "DUP count")
+            once = b"".join(self._item_bytes(i, unit, scope, loc, kind) for i in x.items)
+            return once * count
+        if isinstance(x, ast.Undefined):
+            return bytes(unit)
+        if isinstance(x, ast.Str) and unit == 1:
+            return x.text.encode("latin-1") or b"\0"
+        real = _real_text(x)
+        if real is not None:
+            return real_bytes(real, unit, loc)
+        if kind.startswith("real"):
+            return real_bytes(str(constant(x, scope, loc)), unit, loc)
+        lin = evaluate(x, scope, loc)
+        if lin.regs or lin.register_only is not None:
+            raise MasmError("a data initialiser cannot use registers", loc)
+        return int_bytes(lin.const, unit, loc)
+
+    # ---- the Program --------------------------------------------------------------------
+    def _program(self) -> Program:
+        images = {key: SegmentImage(seg.name, seg.base, bytearray(seg.size), seg.is_code)
+                  for key, seg in self.segments.items()}
+        instructions: list[Instr] = []
+        data_items: list[DataItem] = []
+        for item in self.items:
+            image = images[item.segment.name.lower()]
+            offset = item.address - image.base
+            st = item.statement
+            if isinstance(st, ast.Instruction):
+                image.data[offset:offset + len(item.encoding)] = item.encoding
+                instructions.append(Instr(
+                    len(instructions), item.address, item.mnemonic, st.mnemonic,
+                    item.operands, item.encoding, st.loc, _text(item.mnemonic, item.operands),
+                    item.proc, item.regions,
+                ))
+            elif isinstance(st, ast.DataDef):
+                data = self._data_bytes(item)
+                image.data[offset:offset + len(data)] = data
+                data_items.append(DataItem(item.address, st.name, st.kind, data, st.loc))
+            elif isinstance(st, ast.Align) and image.is_code:
+                image.data[offset:offset + item.size] = b"\x90" * item.size
+        symbols = {self.label_names[k]: self._symbol(k) for k in self.labels}
+        for key, defs in self.equates.items():
+            st = defs[-1][1]
+            symbols[st.name] = Symbol(st.name, "equate", self._lookup(key, st.loc, 1 << 30))
+        procs = {}
+        for start, end in self.procs.values():
+            name = start.statement.name
+            procs[name] = Proc(name, start.address, end.address, start.statement.loc)
+        entry = self.entry
+        if entry is not None and entry.lower() not in self.labels:
+            raise MasmError(f"END names {entry}, which is not defined", None)
+        return Program(self.path, instructions, list(images.values()), symbols, procs,
+                       data_items, entry, self.files)
+
+
+def _real_text(x) -> str | None:
+    """The text of a real literal, with its sign ('-2.5' from UnOp('-', Real('2.5')))."""
+    if isinstance(x, ast.Real):
+        return x.text
+    if isinstance(x, ast.UnOp) and x.op in "+-" and isinstance(x.operand, ast.Real):
+        return ("-" if x.op == "-" else "") + x.operand.text
+    return None
+
+
+def _check_imm_sizes(mnemonic: str, ops: list[Operand], loc: SourceLoc) -> None:
+    """Say which immediate does not fit, before the encoder says only 'invalid operands'."""
+    sized = [o for o in ops if not isinstance(o, Imm)]
+    width = max((o.reg.size for o in sized if hasattr(o, "reg") and o.reg.kind == "gpr"),
+                default=0) or max((o.size for o in sized if isinstance(o, Mem)), default=0)
+    for o in ops:
+        if isinstance(o, Imm) and width in (1, 2) and mnemonic not in _SHIFTS:
+            if not -(1 << (8 * width - 1)) <= o.value < (1 << (8 * width)):
+                raise MasmError(f"immediate {o.value} does not fit in {8 * width} bits", loc)
+
+
+_SHIFTS = {"shl", "shr", "sar", "rol", "ror", "rcl", "rcr", "shld", "shrd", "ret"}
+
+
+def _text(mnemonic: str, ops: tuple[Operand, ...]) -> str:
+    return f"{mnemonic} {', '.join(_fmt(o) for o in ops)}".rstrip()
+
+
+def _fmt(op: Operand) -> str:
+    return str(op)
+
+
+def _loc(st: ast.Statement) -> SourceLoc:
+    return st.loc

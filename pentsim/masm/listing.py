@@ -1,0 +1,122 @@
+"""Ways to show a Program: the annotated listing, re-assemblable source, and JSON.
+
+`listing()` is what `pentsim parse` prints: address, bytes, size and the normalised
+instruction beside the source line it came from. `to_source()` writes the program back as one
+self-contained MASM file (INCLUDEs expanded, aliases and implied operands made explicit)
+that assembles to the same bytes; the round-trip test relies on it.
+"""
+
+from __future__ import annotations
+
+from pentsim.masm.program import Program, masm_number
+
+
+def listing(program: Program) -> str:
+    """The annotated listing: one line per data item and instruction, in address order."""
+    rows: list[tuple[int, int, str]] = []  # (address, order, text)
+    for seg in program.segments:
+        kind = "code" if seg.is_code else "data"
+        rows.append((seg.base, 0, f"; segment {seg.name} ({kind}) at {seg.base:08X}, "
+                                  f"{len(seg.data)} bytes"))
+    labels = {s.value: s.name for s in program.symbols.values() if s.kind == "code"}
+    for d in program.data_items:
+        shown = d.data[:8].hex(" ") + (" …" if len(d.data) > 8 else "")
+        name = d.name or ""
+        rows.append((d.address, 1, f"{d.address:08X}  {shown:<26} {len(d.data):>5}  "
+                                   f"{name} {d.kind.upper()}   ; {_where(d.loc)}"))
+    for i in program.instructions:
+        if i.address in labels:
+            rows.append((i.address, 1, f"{'':8}  {'':26} {'':5}  {labels[i.address]}:"))
+        rows.append((i.address, 2, f"{i.address:08X}  {i.encoding.hex(' '):<26} "
+                                   f"{i.length:>5}    {i.text:<40} ; {_where(i.loc)}  "
+                                   f"{i.loc.text.strip()}"))
+    rows.sort(key=lambda r: (r[0], r[1]))
+    header = f"; {program.path}: {len(program.instructions)} instructions, " \
+             f"{sum(len(s.data) for s in program.segments)} bytes"
+    return "\n".join([header] + [r[2] for r in rows]) + "\n"
+
+
+def _where(loc) -> str:
+    return f"{loc.path.rsplit('/', 1)[-1]}:{loc.line}"
+
+
+_DIRECTIVE_FOR_UNIT = {1: "DB", 2: "DW", 4: "DD", 6: "DF", 8: "DQ", 10: "DT"}
+
+
+def to_source(program: Program) -> str:
+    """The program as one MASM file that assembles to the same segments, bytes and symbols.
+
+    Data keeps its element size (REAL4 becomes DD of the same bits), procedures their
+    PROC/ENDP, and region markers are re-emitted where an instruction's regions change.
+    """
+    out = [".586", ".MMX", ".MODEL FLAT"]
+    labels: dict[int, list[str]] = {}
+    units = {}
+    for s in program.symbols.values():
+        if s.kind == "code" and s.name not in program.procs:
+            labels.setdefault(s.value, []).append(s.name)
+        if s.kind == "data":
+            units[s.value, s.name] = s.size
+    starts = {p.start: p.name for p in program.procs.values()}
+    ends: dict[int, list[str]] = {}
+    for p in program.procs.values():
+        ends.setdefault(p.end, []).append(p.name)
+    for seg in program.segments:
+        out.append(f"{seg.name} SEGMENT")
+        address, regions = seg.base, ()
+        items = sorted(
+            [(d.address, 0, d) for d in program.data_items if seg.base <= d.address < seg.end]
+            + [(i.address, 1, i) for i in program.instructions
+               if seg.base <= i.address < seg.end], key=lambda t: (t[0], t[1]))
+        for at, kind, item in items:
+            if at > address:
+                out.append(f"    DB {at - address} DUP(0)")
+            if kind == 0:
+                unit = units.get((at, item.name), 1) if item.name else 1
+                if len(item.data) % unit:
+                    unit = 1
+                values = [int.from_bytes(item.data[k:k + unit], "little")
+                          for k in range(0, len(item.data), unit)]
+                out.append(f"{item.name or ''} {_DIRECTIVE_FOR_UNIT[unit]} "
+                           + ", ".join(masm_number(v) for v in values))
+                address = at + len(item.data)
+                continue
+            out += [f"{name} ENDP" for name in ends.get(at, [])]
+            if item.regions != regions:
+                out += ["; PMMX-END"] * len(regions) + \
+                    [f"; PMMX-BEGIN {r}" for r in item.regions]
+                regions = item.regions
+            if at in starts:
+                out.append(f"{starts[at]} PROC")
+            out += [f"{name}:" for name in labels.get(at, [])]
+            out.append(f"    {item.text}")
+            address = item.next_address
+        out += ["; PMMX-END"] * len(regions)
+        out += [f"{name} ENDP" for name in ends.get(address, [])]
+        if seg.end > address:
+            out.append(f"    DB {seg.end - address} DUP(0)")
+        out.append(f"{seg.name} ENDS")
+    out.append(f"END {program.entry}" if program.entry else "END")
+    return "\n".join(out) + "\n"
+
+
+def to_json(program: Program) -> dict:
+    """The program as plain data (for `pentsim parse --json`)."""
+    return {
+        "path": program.path,
+        "entry": program.entry,
+        "files": program.files,
+        "segments": [{"name": s.name, "base": s.base, "size": len(s.data), "code": s.is_code}
+                     for s in program.segments],
+        "symbols": {name: {"kind": s.kind, "value": s.value, "size": s.size}
+                    for name, s in program.symbols.items()},
+        "procs": {name: {"start": p.start, "end": p.end} for name, p in program.procs.items()},
+        "data": [{"address": d.address, "name": d.name, "kind": d.kind, "bytes": d.data.hex(),
+                  "file": d.loc.path, "line": d.loc.line} for d in program.data_items],
+        "instructions": [
+            {"address": i.address, "bytes": i.encoding.hex(), "size": i.length,
+             "mnemonic": i.mnemonic, "text": i.text, "file": i.loc.path, "line": i.loc.line,
+             "source": i.loc.text.strip(), "proc": i.proc, "regions": list(i.regions)}
+            for i in program.instructions
+        ],
+    }
