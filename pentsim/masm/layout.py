@@ -49,6 +49,7 @@ DATA_SIZES = {"db": 1, "sbyte": 1, "byte": 1, "dw": 2, "sword": 2, "word": 2, "d
               "real8": 8, "dt": 10, "tbyte": 10, "real10": 10}
 _BRANCHES = {f"j{cc}" for cc in mnemonics.CONDITIONS} | {"jmp", "call", "loop", "jecxz"}
 _MAX_PASSES = 16
+MAX_IMAGE = 64 << 20  # bytes: a listing that lays out larger than this is surely a typo
 
 
 def assemble(path: str | Path) -> Program:
@@ -122,7 +123,8 @@ class _Layout:
         self.items: list[_Item] = []
         self.labels: dict[str, _Item] = {}  # lower-case name -> defining item
         self.label_names: dict[str, str] = {}
-        self.equates: dict[str, list[tuple[int, ast.Assign]]] = {}
+        # name -> its definitions in order: (position, statement, item placing `$`)
+        self.equates: dict[str, list[tuple[int, ast.Assign, _Item | None]]] = {}
         self.externs: dict[str, SourceLoc] = {}
         self.procs: dict[str, tuple[_Item, _Item | None]] = {}
         self.entry: str | None = None
@@ -152,7 +154,12 @@ class _Layout:
                         raise MasmError(f"{name} ENDS without a matching SEGMENT", st.loc)
                     current = None
                 case ast.Assign():
-                    self._define_equate(position, st)
+                    here = None
+                    if current is not None:  # a zero-size item, so `$` has a value
+                        here = _Item(st, current, position)
+                        self.items.append(here)
+                        current.items.append(here)
+                    self._define_equate(position, st, here)
                 case ast.Public():
                     pass  # every symbol is visible to the runner anyway
                 case ast.Extern(names):
@@ -210,14 +217,14 @@ class _Layout:
         self.labels[key] = item
         self.label_names[key] = name
 
-    def _define_equate(self, position: int, st: ast.Assign) -> None:
+    def _define_equate(self, position: int, st: ast.Assign, here: _Item | None) -> None:
         key = st.name.lower()
         if key in self.labels:
             raise MasmError(f"{st.name} is already a label", st.loc)
         previous = self.equates.setdefault(key, [])
         if previous and (st.fixed or previous[-1][1].fixed):
             raise MasmError(f"{st.name} EQU cannot be redefined", st.loc)
-        previous.append((position, st))
+        previous.append((position, st, here))
 
     def _check_mnemonic(self, st: ast.Instruction) -> None:
         if mnemonics.canonical(st.mnemonic) is None:
@@ -234,16 +241,18 @@ class _Layout:
         return Scope(lookup, here)
 
     def _lookup(self, name: str, loc: SourceLoc, position: int,
-                busy: frozenset[str] = frozenset()) -> Symbol | int:
+                busy: frozenset[tuple[str, int]] = frozenset()) -> Symbol | int:
         key = name.lower()
         if key in self.labels:
             return self._symbol(key)
         if key in self.equates:
-            if key in busy:
-                raise MasmError(f"{name} is defined in terms of itself", loc)
             defs = self.equates[key]
-            chosen = next((st for pos, st in reversed(defs) if pos < position), defs[0][1])
-            scope = Scope(lambda n, lc: self._lookup(n, lc, position, busy | {key}), 0)
+            pos, chosen, item = next((d for d in reversed(defs) if d[0] < position), defs[0])
+            if (key, pos) in busy:
+                raise MasmError(f"{name} is defined in terms of itself", loc)
+            inner = busy | {(key, pos)}
+            scope = Scope(lambda n, lc: self._lookup(n, lc, pos, inner),
+                          item.address if item is not None else 0)
             return constant(chosen.expr, scope, chosen.loc, f"value of {chosen.name}")
         if key in self.externs:
             return Symbol(name, "extern", 0, loc=self.externs[key])
@@ -291,6 +300,9 @@ class _Layout:
                     item.size = -address % n
                 item.address = address
                 address += item.size
+                if address - BASE > MAX_IMAGE:
+                    raise MasmError(f"the program grows past {MAX_IMAGE >> 20} MiB here",
+                                    _loc(item.statement), "is a DUP count or ALIGN too large?")
             seg.size = address - seg.base
             address = (address + PAGE - 1) // PAGE * PAGE + (PAGE if seg.size == 0 else 0)
 

@@ -146,13 +146,13 @@ def _add(a: Linear, b: Linear, loc: SourceLoc, sign: int = 1) -> Linear:
             raise MasmError(f"{lin.register_only} cannot be part of an address", loc)
     if sign < 0 and b.regs:
         raise MasmError("a register cannot be subtracted in an address", loc)
-    symbol = a.symbol or b.symbol
-    if sign < 0 and a.symbol is not None and b.symbol is not None:
-        symbol = None  # the distance between two labels is a plain number
-    elif a.symbol is not None and b.symbol is not None:
+    if sign < 0 and b.symbol is not None:
+        # `$ - start`, `b - a`: the distance between two addresses is a plain number.
+        return Linear(const=a.const - b.const, regs=a.regs)
+    if a.symbol is not None and b.symbol is not None:
         raise MasmError("an address can contain only one symbol", loc)
     return Linear(
-        const=a.const + sign * b.const, regs=a.regs + b.regs, symbol=symbol,
+        const=a.const + sign * b.const, regs=a.regs + b.regs, symbol=a.symbol or b.symbol,
         memory=a.memory or b.memory, size=a.size or b.size, segment=a.segment or b.segment,
     )
 
@@ -169,6 +169,8 @@ def _binop(op: str, a: Linear, b: Linear, loc: SourceLoc) -> Linear:
     x, y = _constant(a, op, loc), _constant(b, op, loc)
     if op in ("/", "mod") and y == 0:
         raise MasmError("division by zero in a constant expression", loc)
+    if op in ("shl", "shr") and not 0 <= y < 64:
+        raise MasmError(f"shift count {y} is out of range 0..63", loc)
     value = {
         "*": lambda: x * y, "/": lambda: int(x / y), "mod": lambda: x % y,
         "shl": lambda: x << y, "shr": lambda: x >> y, "and": lambda: x & y,

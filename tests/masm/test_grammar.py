@@ -1,0 +1,125 @@
+"""The MASM the grammar must read, one feature per test; expected values worked out by hand."""
+
+from __future__ import annotations
+
+import pytest
+
+from pentsim.masm import assemble_text, parse_text
+from pentsim.masm import ast as A
+from pentsim.masm.layout import BASE, PAGE
+
+
+def _program(data: str = "", code: str = ""):
+    return assemble_text(f".586\n.MMX\n.MODEL FLAT\n.DATA\n{data}\n.CODE\nf PROC NEAR\n{code}\n"
+                         "    ret\nf ENDP\nEND f\n", "t.asm")
+
+
+def _data(data: str) -> bytes:
+    p = _program(data)
+    return bytes(p.segments[0].data)
+
+
+def _ops(code: str, data: str = "v DD 0\nq DQ 0"):
+    return _program(data, code).instructions[0].operands
+
+
+@pytest.mark.parametrize("text, value", [
+    ("0FFh", 255), ("1010b", 10), ("17o", 15), ("17q", 15), ("42", 42), ("42d", 42),
+    ("'A'", 65), ("'AB'", 0x4142), ("2 + 3 * 4", 14), ("(2 + 3) * 4", 20), ("17 / 5", 3),
+    ("17 MOD 5", 2), ("1 SHL 4", 16), ("256 SHR 4", 16), ("0F0h AND 3Ch", 0x30),
+    ("0F0h OR 0Fh", 0xFF), ("0F0h XOR 0FFh", 0x0F), ("NOT 0", 0xFFFFFFFF), ("-3 + 5", 2),
+    ("10 - 2 - 3", 5),
+])
+def test_constant_expressions(text, value):
+    assert _data(f"x DD {text}") == (value & 0xFFFFFFFF).to_bytes(4, "little")
+
+
+def test_equates_and_location_counter():
+    p = _program("K EQU 3\nJ = K * 2\nJ = J + 1\na DB 1, 2, 3\nlen_a = $ - a\nb DB len_a, J")
+    assert bytes(p.segments[0].data) == bytes([1, 2, 3, 3, 7])
+
+
+@pytest.mark.parametrize("text, data", [
+    ("DB 'hi', 0", b"hi\0"), ("DW 1, -1", b"\x01\x00\xff\xff"), ("DB 2 DUP(1, 2 DUP(9))",
+     bytes([1, 9, 9, 1, 9, 9])), ("DD ?", bytes(4)), ("DQ 1", (1).to_bytes(8, "little")),
+    ("DT 1", (1).to_bytes(10, "little")), ("DD 2.5", bytes.fromhex("00002040")),
+    ("REAL4 -2.5", bytes.fromhex("000020c0")), ("REAL8 0.1", bytes.fromhex("9a9999999999b93f")),
+    ("DQ 1.0", bytes.fromhex("000000000000f03f")),
+    ("REAL10 1.0", bytes.fromhex("0000000000000080ff3f")), ("DWORD 7", b"\x07\0\0\0"),
+])
+def test_data_directives(text, data):
+    assert _data(f"x {text}") == data
+
+
+def test_align_pads_data():
+    p = _program("a DB 1\nALIGN 8\nb DQ 2")
+    assert p.symbols["b"].value == BASE + 8
+    assert bytes(p.segments[0].data[:9]) == b"\x01" + bytes(7) + b"\x02"
+
+
+def test_memory_spellings():
+    ops = [_ops(c)[1] for c in ("mov eax, [esi]", "mov eax, [ebx+ecx*4+8]",
+                                "mov eax, v[esi]", "mov eax, [ebx][esi]", "mov eax, DS:[esi-4]",
+                                "mov eax, DWORD PTR [esi+8]", "mov eax, v+4")]
+    shape = [(o.base and o.base.name, o.index and o.index.name, o.scale, o.disp, o.size)
+             for o in ops]
+    v = BASE
+    assert shape == [("esi", None, 1, 0, 4), ("ebx", "ecx", 4, 8, 4), ("esi", None, 1, v, 4),
+                     ("ebx", "esi", 1, 0, 4), ("esi", None, 1, 0xFFFFFFFC, 4),
+                     ("esi", None, 1, 8, 4), (None, None, 1, v + 4, 4)]
+
+
+def test_equate_index_like_fast_ftol():
+    (op,) = _ops("fld DWORD PTR _d$[esp]", "_d$ = 4\nv DD 0")
+    assert (op.base.name, op.disp, op.size) == ("esp", 4, 4)
+
+
+def test_offset_is_an_immediate_address():
+    assert _ops("mov eax, OFFSET q + 2")[1].value == BASE + 4 + 2
+
+
+def test_case_insensitive_everywhere():
+    a = _program("V dd 5", "MoVd Mm0, v\n PaDdD mm0, MM0").instructions
+    b = _program("v DD 5", "movd mm0, V\n paddd mm0, mm0").instructions
+    assert [i.encoding for i in a] == [i.encoding for i in b]
+
+
+def test_code_follows_data_on_its_own_page():
+    p = _program("v DD 0", "nop")
+    assert [(s.name, s.base, s.is_code) for s in p.segments] == \
+        [("_DATA", BASE, False), ("_TEXT", BASE + PAGE, True)]
+
+
+def test_segment_proc_label_public_extern_end():
+    p = assemble_text(
+        ".586\nPUBLIC g\nEXTERN other:NEAR\n_DATA SEGMENT\nw DW 5\n_DATA ENDS\n"
+        "_TEXT SEGMENT\ng PROC NEAR\nhere LABEL NEAR\n  jmp here\n  ret\ng ENDP\n"
+        "_TEXT ENDS\nEND g\n")
+    assert p.entry == "g"
+    assert p.procs["g"].start == p.symbols["here"].value
+    assert p.instructions[0].encoding == b"\xeb\xfe"  # jmp $ (short, -2)
+
+
+def test_st_registers_and_implied_operands():
+    texts = [i.text for i in _program(code="fld st(1)\nfadd\nfadd st(2)\nfxch\nfsubp")
+             .instructions[:5]]
+    assert texts == ["fld st(1)", "faddp st(1), st(0)", "fadd st(0), st(2)", "fxch st(1)",
+                     "fsubp st(1), st(0)"]
+
+
+def test_region_markers_become_statements():
+    statements = parse_text("; PMMX-BEGIN loop\nnop\n; PMMX-END\n; just a comment\n")
+    assert [type(s) for s in statements] == [A.RegionBegin, A.Instruction, A.RegionEnd]
+    assert statements[0].name == "loop"
+
+
+def test_regions_tag_instructions():
+    p = _program(code="nop\n; PMMX-BEGIN r\nnop\n; PMMX-END\nnop")
+    assert [i.regions for i in p.instructions[:3]] == [(), ("r",), ()]
+
+
+def test_branch_relaxation_grows_only_far_jumps():
+    far = "\n".join(["    add dword ptr [esi+1000], 1000"] * 20)  # 20 x 10 bytes
+    p = _program(code=f"top:\n jnz near_\n jnz far_\nnear_:\n{far}\nfar_:\n jmp top")
+    lengths = [i.length for i in p.instructions[:2]] + [p.instructions[-2].length]
+    assert lengths == [2, 6, 5]  # short Jcc, near Jcc (0F 8x rel32), near JMP (E9 rel32)
