@@ -1,1 +1,15 @@
 """pentsim: a cycle-approximate Pentium MMX (P55C) simulator for MASM listings."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pentsim.masm import MasmError, Program, assemble
+
+
+def load(path: str | Path) -> Program:
+    """Assemble the listing at `path` (following INCLUDEs) into a runnable Program."""
+    return assemble(path)
+
+
+__all__ = ["MasmError", "Program", "load"]

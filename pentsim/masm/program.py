@@ -185,6 +185,12 @@ class Program:
     entry: str | None = None
     files: list[str] = field(default_factory=list)
 
+    def run(self, entry: str | None = None, **options):
+        """Run `entry` once from a fresh machine; see `pentsim.exec.run` for the options."""
+        from pentsim.exec.run import run  # the front end does not depend on the interpreter
+
+        return run(self, entry, **options)
+
     def at(self, address: int) -> Instr | None:
         """The instruction that starts at `address`, if any."""
         return self._by_address().get(address)

@@ -1,0 +1,300 @@
+"""A loaded program ready to call: memory regions, state, compiled code, and the run loop.
+
+`Machine` is what harnesses use (add a buffer, write inputs, call a routine, read outputs,
+call again); `run()` is the one-shot form behind `Program.run` and `pentsim run`. A call
+pushes the arguments (cdecl) and a return address that no code owns; the RET that jumps
+there ends the call. With `trace=True` every executed instruction is recorded with its
+memory accesses and where control went next; without it the loop does nothing but call
+the compiled closures.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pentsim.exec.compile import RETURN_SENTINEL, compile_program
+from pentsim.exec.faults import ExecFault, Halt, StepLimit
+from pentsim.exec.memory import Memory, MemoryFault, TracingMemory
+from pentsim.exec.state import CpuState
+from pentsim.isa import registers
+from pentsim.isa.mnemonics import FAMILY
+from pentsim.masm.errors import PentsimError, did_you_mean
+from pentsim.masm.program import Instr, Program
+
+STACK_SIZE = 64 * 1024
+STACK_TOP = 0x00F00000  # the stack region is [STACK_TOP - STACK_SIZE, STACK_TOP)
+BUFFER_BASE = 0x01000000  # harness buffers are placed from here, page by page
+DEFAULT_MAX_STEPS = 50_000_000
+_BRANCH_KINDS = {"jcc", "loop", "jecxz"}
+
+
+@dataclass(frozen=True, slots=True)
+class MemAccess:
+    address: int
+    size: int
+    write: bool
+
+
+@dataclass(frozen=True, slots=True)
+class TraceRecord:
+    """One executed instruction: what it was, what memory it touched, where control went.
+
+    `taken` is None for instructions that are not branches, True/False for conditional ones
+    (Jcc, LOOP, JECXZ) and True for JMP, CALL and RET. `next_index` is -1 after the RET that
+    ended the run.
+    """
+
+    instr: Instr
+    accesses: tuple[MemAccess, ...]
+    next_index: int
+    taken: bool | None
+
+
+class Trace:
+    """The dynamic instruction stream of one call, stored compactly, read as records."""
+
+    def __init__(self, program: Program, steps: list[tuple[int, tuple, int]]):
+        self.program = program
+        self.steps = steps  # (instruction index, ((address, size, is_write), ...), next index)
+
+    def __len__(self) -> int:
+        return len(self.steps)
+
+    def __iter__(self) -> Iterator[TraceRecord]:
+        return (self.record(k) for k in range(len(self.steps)))
+
+    def record(self, k: int) -> TraceRecord:
+        index, accesses, nxt = self.steps[k]
+        instr = self.program.instructions[index]
+        kind = _kind(instr)
+        if kind in _BRANCH_KINDS:
+            taken: bool | None = nxt != index + 1
+        elif kind in ("jmp", "call", "ret"):
+            taken = True
+        else:
+            taken = None
+        return TraceRecord(instr, tuple(MemAccess(*a) for a in accesses), nxt, taken)
+
+    def transitions(self) -> list[tuple[int, str, str]]:
+        """(step, from, to) each time execution moves between MMX and x87 instructions."""
+        out, last = [], None
+        for k, (index, _, _) in enumerate(self.steps):
+            family = FAMILY[self.program.instructions[index].mnemonic]
+            if family in ("mmx", "x87"):
+                if last is not None and family != last:
+                    out.append((k, last, family))
+                last = family
+        return out
+
+
+def _kind(instr: Instr) -> str:
+    from pentsim.isa.table import spec
+
+    return spec(instr.mnemonic).kind
+
+
+@dataclass
+class CallResult:
+    steps: int
+    trace: Trace | None = None
+    warnings: list[str] = field(default_factory=list)
+
+
+class Machine:
+    """A program mapped into memory with a stack, its code compiled, ready for calls."""
+
+    def __init__(self, program: Program, trace: bool = False):
+        self.program = program
+        self.memory: Memory = TracingMemory() if trace else Memory()
+        self.tracing = trace
+        for seg in program.segments:
+            if seg.data:
+                self.memory.add_region(seg.name, seg.base, bytes(seg.data),
+                                       writable=not seg.is_code)
+        self.memory.add_region("stack", STACK_TOP - STACK_SIZE, STACK_SIZE)
+        self._next_buffer = BUFFER_BASE
+        self.state = CpuState()
+        self.ops = compile_program(program, self.state, self.memory)
+
+    # ---- memory by name -----------------------------------------------------------------
+    def add_buffer(self, name: str, size_or_data: int | bytes | np.ndarray) -> int:
+        """Map a named buffer (zeroed, or holding the given bytes) and return its address."""
+        data = size_or_data.tobytes() if isinstance(size_or_data, np.ndarray) else size_or_data
+        size = data if isinstance(data, int) else len(data)
+        base = self._next_buffer
+        self.memory.add_region(name, base, data if not isinstance(data, int) else size)
+        self._next_buffer = base + (size + 0xFFF) // 0x1000 * 0x1000 + 0x1000  # a guard page
+        return base
+
+    def address(self, where: str | int) -> int:
+        """The address of a data symbol, code label or buffer name (or an address itself)."""
+        if isinstance(where, int):
+            return where
+        symbols = {k.lower(): s for k, s in self.program.symbols.items()
+                   if s.kind in ("data", "code")}
+        if where.lower() in symbols:
+            return symbols[where.lower()].value
+        region = self.memory.region_named(where)
+        if region is not None:
+            return region.base
+        names = list(symbols) + [r.name for r in self.memory.regions]
+        raise PentsimError(f"no symbol or buffer named {where}. " + did_you_mean(where, names))
+
+    def write(self, where: str | int, data: bytes | np.ndarray) -> None:
+        raw = data.tobytes() if isinstance(data, np.ndarray) else bytes(data)
+        address = self.address(where)
+        try:
+            self.memory.write_bytes(address, raw)
+        except MemoryFault:
+            raise PentsimError(f"{len(raw)} bytes at {where} do not fit in its region") from None
+
+    def read(self, where: str | int, size: int | None = None, dtype=None):
+        """Bytes at a symbol (its whole definition by default), or a numpy view of them."""
+        address = self.address(where)
+        if size is None:
+            size = self._symbol_length(where, address)
+        data = self.memory.read_bytes(address, size)
+        return np.frombuffer(data, dtype=dtype).copy() if dtype is not None else data
+
+    def _symbol_length(self, where: str | int, address: int) -> int:
+        if isinstance(where, str):
+            for s in self.program.symbols.values():
+                if s.name.lower() == where.lower() and s.kind == "data":
+                    return s.length
+            region = self.memory.region_named(where)
+            if region is not None:
+                return len(region.data)
+        raise PentsimError(f"say how many bytes to read at {where}")
+
+    def describe(self, address: int) -> str:
+        """`symbol+offset`, or the region name, for an address in a message."""
+        for r in self.memory.regions:
+            if r.base <= address < r.end and r.name not in [s.name for s in
+                                                             self.program.segments]:
+                off = address - r.base
+                return r.name if not off else f"{r.name}+{off:#x}"
+        return self.program.nearest_symbol(address)
+
+    # ---- registers ----------------------------------------------------------------------
+    def set_register(self, name: str, value: int) -> None:
+        st = self.state
+        key = name.lower()
+        if key == "eflags":
+            st.set_eflags(value)
+            return
+        if key in ("fpu_cw", "cw"):
+            st.cw = value & 0xFFFF
+            return
+        reg = registers.lookup(key)
+        if reg is None or reg.kind not in ("gpr", "mmx"):
+            known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
+            raise PentsimError(f"cannot set {name}. " + did_you_mean(name, known))
+        if reg.kind == "mmx":
+            st.mant[reg.number] = value & ((1 << 64) - 1)
+            st.sexp[reg.number] = 0xFFFF
+            return
+        full = registers.GPR32.index(reg.full)
+        mask = reg.mask
+        st.gpr[full] = (st.gpr[full] & ~mask & 0xFFFFFFFF) | ((value << reg.shift) & mask)
+
+    # ---- calls --------------------------------------------------------------------------
+    def entry_index(self, entry: str | None) -> int:
+        name = entry or self.program.entry or next(iter(self.program.procs), None)
+        if name is None:
+            if not self.program.instructions:
+                raise PentsimError("the program has no instructions to run")
+            return 0
+        for proc in self.program.procs.values():
+            if proc.name.lower() == name.lower():
+                return self._index_at(proc.start, name)
+        for s in self.program.symbols.values():
+            if s.kind == "code" and s.name.lower() == name.lower():
+                return self._index_at(s.value, name)
+        labels = list(self.program.procs) + [s.name for s in self.program.symbols.values()
+                                              if s.kind == "code"]
+        raise PentsimError(f"unknown entry {name}. " + did_you_mean(name, labels))
+
+    def _index_at(self, address: int, name: str) -> int:
+        instr = self.program.at(address)
+        if instr is None:
+            raise PentsimError(f"entry {name} has no instructions")
+        return instr.index
+
+    def call(self, entry: str | None = None, args: Sequence[int] = (),
+             regs: Mapping[str, int] | None = None,
+             max_steps: int = DEFAULT_MAX_STEPS) -> CallResult:
+        """Call `entry` like a cdecl function and run until it returns."""
+        pc = self.entry_index(entry)
+        st = self.state
+        for name, value in (regs or {}).items():
+            self.set_register(name, value)
+        esp = STACK_TOP
+        for a in reversed(list(args)):
+            esp -= 4
+            self.memory.write(esp, 4, a & 0xFFFFFFFF)
+        esp -= 4
+        self.memory.write(esp, 4, RETURN_SENTINEL)
+        st.gpr[4] = esp
+        if isinstance(self.memory, TracingMemory):
+            self.memory.log.clear()
+        warned = len(st.warnings)
+        try:
+            if self.tracing:
+                steps, trace = self._run_traced(pc, max_steps)
+            else:
+                steps, trace = self._run(pc, max_steps), None
+        except ExecFault as e:
+            raise self._locate(e) from None
+        return CallResult(steps, trace, st.warnings[warned:])
+
+    def _run(self, pc: int, limit: int) -> int:
+        ops, n = self.ops, -1
+        self._pc = pc
+        try:
+            for n in range(limit):  # noqa: B007 - n is the step count when RET halts
+                pc = ops[pc]()
+        except Halt:
+            return n + 1
+        except ExecFault:
+            self._pc = pc
+            raise
+        self._pc = pc
+        raise StepLimit(f"stopped after {limit} steps without returning (raise --max-steps?)")
+
+    def _run_traced(self, pc: int, limit: int) -> tuple[int, Trace]:
+        ops, log = self.ops, self.memory.log  # type: ignore[attr-defined]
+        steps: list[tuple[int, tuple, int]] = []
+        append = steps.append
+        i = pc
+        try:
+            for _ in range(limit):
+                i = pc
+                pc = ops[i]()
+                append((i, tuple(log), pc))
+                log.clear()
+        except Halt:
+            append((i, tuple(log), -1))
+            log.clear()
+            return len(steps), Trace(self.program, steps)
+        except ExecFault:
+            self._pc = i
+            raise
+        self._pc = pc
+        raise StepLimit(f"stopped after {limit} steps without returning (raise --max-steps?)")
+
+    def _locate(self, e: ExecFault) -> ExecFault:
+        """Say which instruction faulted, where it is, and what the address was near."""
+        instrs = self.program.instructions
+        if 0 <= self._pc < len(instrs):
+            instr = instrs[self._pc]
+            e.where = (f"{instr.loc}: {instr.text} (at {instr.address:#010x}, "
+                       f"{self.program.nearest_symbol(instr.address)})")
+        if isinstance(e, MemoryFault):
+            e.message += f" (nearest: {self.describe(e.address)})"
+        return e
+
+
+__all__ = ["CallResult", "Machine", "MemAccess", "Trace", "TraceRecord"]

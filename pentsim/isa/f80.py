@@ -1,0 +1,544 @@
+"""Exact x87 arithmetic on 80-bit extended-precision values held in Python ints.
+
+Why: the article's code (fast_ftol, perspective setup, FISTP under a changed control word)
+depends on the exact bits the x87 produces, including how the control word's rounding and
+precision fields act and which status flags come up. A float64 model gets those wrong, so
+every operation here computes its exact result with Python big ints and hands it to one
+rounding routine, `_round`, which applies the rounding control (RC), the precision (PC or
+the destination format) and the exponent range, and reports PE, UE, OE and C1.
+
+The interpreter keeps the register stack, TOP, tags, CW and SW; these functions only map
+operands and a control word to `(result, flags)`, where flags use the real FSW bit positions
+(`IE` … `PE`, `C0` … `C3`) so the caller can OR them into the status word.
+
+Scope, on purpose:
+- Only the masked responses are modelled: the simulator always behaves as if every
+  exception is masked (the article's code keeps the default masks), so an exception raises
+  its flag and the default result (QNaN indefinite, infinity, the largest finite value, a
+  denormal) is delivered. The ES summary bit, the stack fault and TOP are the caller's.
+- Encodings the 387 and later reject (unnormals, pseudo-infinities, pseudo-NaNs) are invalid
+  operands: IE and the indefinite. Pseudo-denormals (exponent 0, integer bit set) are
+  accepted, as the Pentium does: denormal operands (DE) worth sig * 2**-16445.
+- PC = 01 is reserved; it is treated as 64-bit precision (so does the host CPU).
+- C1 is returned set when a rounded result's magnitude was rounded up, which is how the CPU
+  reports it; C0, C2 and C3 only by the compares, the one place they are defined.
+
+Where Intel's text leaves a choice, the behaviour is the one the host-CPU oracle shows
+(tests/oracle/test_x87_oracle.py): tininess is judged after rounding; on a tie between two
+NaN significands the positive NaN wins; IE (sqrt of a negative) and ZE hide DE; FST and FIST
+raise no DE; FLDPI raises nothing, not even PE.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import struct
+from typing import NamedTuple
+
+IE, DE, ZE, OE, UE, PE = 0x1, 0x2, 0x4, 0x8, 0x10, 0x20
+C0, C1, C2, C3 = 0x100, 0x200, 0x400, 0x4000
+
+RC_NEAREST, RC_DOWN, RC_UP, RC_ZERO = 0, 1, 2, 3
+
+SIGN_BIT = 1 << 79
+INT_BIT = 1 << 63
+QUIET_BIT = 1 << 62
+SIG_MASK = (1 << 64) - 1
+EXP_MAX = 0x7FFF
+BIAS = 16383
+
+ONE = 0x3FFF_8000_0000_0000_0000
+ZERO = 0
+INDEFINITE = 0xFFFF_C000_0000_0000_0000
+
+_UNORDERED = C3 | C2 | C0
+# pi to 66 bits, the precision of the 387's internal constant ROM: value = _PI66 * 2**-64.
+_PI66 = (0xC90F_DAA2_2168_C234 << 2) | 0b11
+
+
+class _Kind(enum.Enum):
+    """What an 80-bit encoding means to an arithmetic instruction."""
+
+    ZERO = enum.auto()
+    FINITE = enum.auto()  # normal, denormal or pseudo-denormal
+    INF = enum.auto()
+    QNAN = enum.auto()
+    SNAN = enum.auto()
+    INVALID = enum.auto()  # unnormal, pseudo-infinity, pseudo-NaN
+
+
+class _Operand(NamedTuple):
+    """A decoded operand: for FINITE its value is (-1)**sign * sig * 2**exp, exactly."""
+
+    kind: _Kind
+    sign: int
+    sig: int
+    exp: int
+    denormal: bool
+
+
+class _Format(NamedTuple):
+    """Where a result is rounded to: significand bits and the exponent range of normals."""
+
+    precision: int
+    emin: int  # exponent of the smallest normal, as in 1.f * 2**emin
+    emax: int
+
+
+class _Rounded(NamedTuple):
+    """A rounded result: (-1)**sign * sig * 2**exp, or an infinity; flags PE, UE, OE, C1."""
+
+    sign: int
+    sig: int
+    exp: int
+    inf: bool
+    flags: int
+
+
+_EXT_EMIN = 1 - BIAS
+_EXT = _Format(64, _EXT_EMIN, BIAS)
+# PC field -> the extended exponent range with 24, 53 or 64 bits (01 is reserved: 64).
+_EXT_BY_PC = {
+    pc: _EXT._replace(precision=bits) for pc, bits in ((0, 24), (1, 64), (2, 53), (3, 64))
+}
+_F32 = _Format(24, -126, 127)
+_F64 = _Format(53, -1022, 1023)
+_NANS = (_Kind.QNAN, _Kind.SNAN)
+
+
+# --- decoding ------------------------------------------------------------------------------
+
+
+def _decode(a: int) -> _Operand:
+    """Classify an 80-bit encoding and, for numbers, give its exact value."""
+    sign = a >> 79 & 1
+    biased = a >> 64 & EXP_MAX
+    sig = a & SIG_MASK
+    if biased == EXP_MAX:
+        if not sig & INT_BIT:
+            kind = _Kind.INVALID
+        elif sig == INT_BIT:
+            kind = _Kind.INF
+        else:
+            kind = _Kind.QNAN if sig & QUIET_BIT else _Kind.SNAN
+        return _Operand(kind, sign, sig, 0, False)
+    if biased == 0:
+        if sig == 0:
+            return _Operand(_Kind.ZERO, sign, 0, 0, False)
+        return _Operand(_Kind.FINITE, sign, sig, _EXT_EMIN - 63, True)
+    if not sig & INT_BIT:
+        return _Operand(_Kind.INVALID, sign, sig, 0, False)
+    return _Operand(_Kind.FINITE, sign, sig, biased - BIAS - 63, False)
+
+
+def _rc(cw: int) -> int:
+    return cw >> 10 & 3
+
+
+# --- the one rounding routine ------------------------------------------------------------
+
+
+def _chop(sign: int, sig: int, shift: int, rc: int) -> tuple[int, bool, bool]:
+    """Drop the low `shift` bits of `sig` under rounding control `rc`.
+
+    Returns (kept bits, inexact, rounded up in magnitude).
+    """
+    if shift <= 0:
+        return sig, False, False
+    kept = sig >> shift
+    rest = sig & ((1 << shift) - 1)
+    if rest == 0:
+        return kept, False, False
+    half = 1 << (shift - 1)
+    if rc == RC_NEAREST:
+        up = rest > half or (rest == half and kept & 1 == 1)
+    elif rc == RC_DOWN:
+        up = sign == 1
+    elif rc == RC_UP:
+        up = sign == 0
+    else:
+        up = False
+    return kept + up, True, up
+
+
+def _round(sign: int, sig: int, exp: int, fmt: _Format, rc: int) -> _Rounded:
+    """Round the exact value (-1)**sign * sig * 2**exp (sig > 0) into `fmt` under `rc`.
+
+    Callers with an inexact quotient or root pass it with enough extra bits and the sticky
+    bit ORed into the lowest one, so the rounding sees the true value's position.
+    As on the x87 with masked exceptions:
+    - tininess is judged after rounding to `fmt.precision` bits with an unbounded exponent;
+      a tiny result is then denormalized (rounded at the fixed weight of the smallest
+      denormal), and UE is raised only if that lost bits;
+    - an overflow gives infinity or the largest finite value, whichever RC points to.
+    """
+    p = fmt.precision
+    shift = sig.bit_length() - p
+    kept, inexact, up = _chop(sign, sig, shift, rc)
+    top = exp + max(shift, 0) + kept.bit_length() - 1  # exponent of the leading bit
+    if top < fmt.emin:
+        shift = fmt.emin - p + 1 - exp
+        kept, inexact, up = _chop(sign, sig, shift, rc)
+        flags = (UE | PE if inexact else 0) | (C1 if up else 0)
+        return _Rounded(sign, kept, exp + max(shift, 0), False, flags)
+    if top > fmt.emax:
+        to_inf = rc == RC_NEAREST or rc == (RC_DOWN if sign else RC_UP)
+        if to_inf:
+            return _Rounded(sign, 0, 0, True, OE | PE | C1)
+        return _Rounded(sign, (1 << p) - 1, fmt.emax - p + 1, False, OE | PE)
+    if kept >> p:  # rounding carried out: 2**p, keep it as p bits
+        kept >>= 1
+        shift += 1
+    flags = (PE if inexact else 0) | (C1 if up else 0)
+    return _Rounded(sign, kept, exp + max(shift, 0), False, flags)
+
+
+# --- encoding ------------------------------------------------------------------------------
+
+
+def _pack80(r: _Rounded) -> int:
+    """Encode a rounded (or exact, at most 64-bit) value as an 80-bit extended value."""
+    sign = r.sign << 79
+    if r.inf:
+        return sign | EXP_MAX << 64 | INT_BIT
+    if r.sig == 0:
+        return sign
+    n = r.sig.bit_length()
+    top = r.exp + n - 1
+    if top >= _EXT_EMIN:
+        return sign | (top + BIAS) << 64 | r.sig << (64 - n)
+    return sign | r.sig << (r.exp - (_EXT_EMIN - 63))
+
+
+def _exact80(sign: int, sig: int, exp: int) -> int:
+    """Encode a value known to fit the extended format exactly."""
+    return _pack80(_Rounded(sign, sig, exp, False, 0))
+
+
+def _pack_ieee(r: _Rounded, fmt: _Format) -> int:
+    """Encode a value rounded to `fmt` as IEEE single or double (hidden integer bit)."""
+    p = fmt.precision
+    exp_bits = (fmt.emax + 1).bit_length()
+    sign = r.sign << (exp_bits + p - 1)
+    if r.inf:
+        return sign | ((1 << exp_bits) - 1) << (p - 1)
+    if r.sig == 0:
+        return sign
+    n = r.sig.bit_length()
+    top = r.exp + n - 1
+    if top >= fmt.emin:
+        return sign | (top + fmt.emax) << (p - 1) | (r.sig << (p - n)) - (1 << (p - 1))
+    return sign | r.sig << (r.exp - (fmt.emin - p + 1))
+
+
+def _decode_ieee(bits: int, fmt: _Format) -> tuple[int, int]:
+    """FLD m32/m64: widen an IEEE single or double to extended, exactly."""
+    p = fmt.precision
+    exp_bits = (fmt.emax + 1).bit_length()
+    sign = bits >> (exp_bits + p - 1) & 1
+    biased = bits >> (p - 1) & ((1 << exp_bits) - 1)
+    frac = bits & ((1 << (p - 1)) - 1)
+    if biased == (1 << exp_bits) - 1:
+        sig = INT_BIT | frac << (64 - p)
+        if frac and not sig & QUIET_BIT:
+            return sign << 79 | EXP_MAX << 64 | sig | QUIET_BIT, IE
+        return sign << 79 | EXP_MAX << 64 | sig, 0
+    if biased == 0:
+        return _exact80(sign, frac, fmt.emin - p + 1), DE if frac else 0
+    return _exact80(sign, frac | 1 << (p - 1), biased - fmt.emax - p + 1), 0
+
+
+# --- NaNs and the shared operand checks ----------------------------------------------------
+
+
+def _quiet(a: int) -> int:
+    return a | QUIET_BIT
+
+
+def _propagate(a: int, b: int) -> int:
+    """The NaN an arithmetic op returns, quieted: of two NaNs the larger significand.
+
+    Comparing the raw significands also gives the documented "a QNaN beats an SNaN", since
+    only the QNaN has bit 62 set. On a tie the positive one wins (the host CPU's choice;
+    Intel's table of NaN rules leaves the tie open).
+    """
+    a_nan = _decode(a).kind in _NANS
+    b_nan = _decode(b).kind in _NANS
+    if a_nan and b_nan:
+        a_sig, b_sig = a & SIG_MASK, b & SIG_MASK
+        return _quiet(a & b if a_sig == b_sig else a if a_sig > b_sig else b)
+    return _quiet(a if a_nan else b)
+
+
+def _special(a: int, x: _Operand, b: int, y: _Operand) -> tuple[int, int] | None:
+    """Results for invalid encodings and NaNs, which every arithmetic op handles alike."""
+    if _Kind.INVALID in (x.kind, y.kind):
+        return INDEFINITE, IE
+    if x.kind in _NANS or y.kind in _NANS:
+        return _propagate(a, b), IE if _Kind.SNAN in (x.kind, y.kind) else 0
+    return None
+
+
+def _denormal(*ops: _Operand) -> int:
+    return DE if any(op.denormal for op in ops) else 0
+
+
+def _finish(sign: int, sig: int, exp: int, cw: int, flags: int) -> tuple[int, int]:
+    """Round an exact nonzero arithmetic result under CW's RC and PC and encode it."""
+    r = _round(sign, sig, exp, _EXT_BY_PC[cw >> 8 & 3], _rc(cw))
+    return _pack80(r), flags | r.flags
+
+
+def _inf(sign: int) -> int:
+    return sign << 79 | EXP_MAX << 64 | INT_BIT
+
+
+def _extra_bits(sig: int, exp: int, sticky: bool) -> tuple[int, int]:
+    """Fold a nonzero remainder into one extra low bit, so `_round` sees it as sticky."""
+    return sig << 1 | sticky, exp - 1
+
+
+# --- arithmetic ----------------------------------------------------------------------------
+
+
+def add(a: int, b: int, cw: int) -> tuple[int, int]:
+    """FADD: a + b."""
+    return _add(a, b, 0, cw)
+
+
+def sub(a: int, b: int, cw: int) -> tuple[int, int]:
+    """FSUB: a - b (FSUBR is sub(b, a))."""
+    return _add(a, b, 1, cw)
+
+
+def _add(a: int, b: int, negate_b: int, cw: int) -> tuple[int, int]:
+    """a + (-1)**negate_b * b (a flag, not a flipped b, so that a NaN b keeps its sign)."""
+    x, y = _decode(a), _decode(b)
+    special = _special(a, x, b, y)
+    if special:
+        return special
+    y_sign = y.sign ^ negate_b
+    flags = _denormal(x, y)
+    if x.kind is _Kind.INF or y.kind is _Kind.INF:
+        if x.kind is y.kind and x.sign != y_sign:
+            return INDEFINITE, IE
+        return (a if x.kind is _Kind.INF else _inf(y_sign)), flags
+    exp = min(x.exp, y.exp)
+    total = (-1) ** x.sign * (x.sig << (x.exp - exp)) + (-1) ** y_sign * (y.sig << (y.exp - exp))
+    if total == 0:
+        # Exact zero: +0, or -0 under round-down, unless both addends are zeros of one sign.
+        same = x.kind is y.kind is _Kind.ZERO and x.sign == y_sign
+        sign = x.sign if same else int(_rc(cw) == RC_DOWN)
+        return sign << 79, flags
+    return _finish(int(total < 0), abs(total), exp, cw, flags)
+
+
+def mul(a: int, b: int, cw: int) -> tuple[int, int]:
+    """FMUL: a * b."""
+    x, y = _decode(a), _decode(b)
+    special = _special(a, x, b, y)
+    if special:
+        return special
+    sign = x.sign ^ y.sign
+    flags = _denormal(x, y)
+    kinds = (x.kind, y.kind)
+    if _Kind.INF in kinds:
+        if _Kind.ZERO in kinds:
+            return INDEFINITE, IE
+        return _inf(sign), flags
+    if _Kind.ZERO in kinds:
+        return sign << 79, flags
+    return _finish(sign, x.sig * y.sig, x.exp + y.exp, cw, flags)
+
+
+def div(a: int, b: int, cw: int) -> tuple[int, int]:
+    """FDIV: a / b (FDIVR is div(b, a))."""
+    x, y = _decode(a), _decode(b)
+    special = _special(a, x, b, y)
+    if special:
+        return special
+    sign = x.sign ^ y.sign
+    if x.kind is y.kind and x.kind in (_Kind.INF, _Kind.ZERO):
+        return INDEFINITE, IE
+    if y.kind is _Kind.ZERO:  # ZE only for a finite dividend, and it hides DE
+        return _inf(sign), ZE if x.kind is _Kind.FINITE else 0
+    flags = _denormal(x, y)
+    if x.kind is _Kind.INF:
+        return _inf(sign), flags
+    if x.kind is _Kind.ZERO or y.kind is _Kind.INF:
+        return sign << 79, flags
+    # Scale the dividend so the quotient has at least 66 bits: 64 kept, guard, sticky.
+    scale = max(0, 66 + y.sig.bit_length() - x.sig.bit_length())
+    quotient, remainder = divmod(x.sig << scale, y.sig)
+    sig, exp = _extra_bits(quotient, x.exp - y.exp - scale, remainder != 0)
+    return _finish(sign, sig, exp, cw, flags)
+
+
+def sqrt(a: int, cw: int) -> tuple[int, int]:
+    """FSQRT: the square root; -0 gives -0, anything else below zero is invalid."""
+    x = _decode(a)
+    special = _special(a, x, a, x)
+    if special:
+        return special
+    if x.kind is _Kind.ZERO or (x.kind is _Kind.INF and not x.sign):
+        return a, 0
+    if x.sign:  # IE hides DE
+        return INDEFINITE, IE
+    # Make the exponent even and the radicand wide enough for a root of at least 66 bits.
+    scale = max(0, 132 - x.sig.bit_length())
+    scale += (x.exp - scale) & 1
+    radicand = x.sig << scale
+    root = math.isqrt(radicand)
+    sig, exp = _extra_bits(root, (x.exp - scale) // 2, root * root != radicand)
+    return _finish(0, sig, exp, cw, _denormal(x))
+
+
+def rndint(a: int, cw: int) -> tuple[int, int]:
+    """FRNDINT: round to an integer under RC; PC does not apply."""
+    x = _decode(a)
+    special = _special(a, x, a, x)
+    if special:
+        return special
+    if x.kind is not _Kind.FINITE or x.exp >= 0:  # zeros, infinities, integers
+        return a, 0
+    kept, inexact, up = _chop(x.sign, x.sig, -x.exp, _rc(cw))
+    flags = _denormal(x) | (PE if inexact else 0) | (C1 if up else 0)
+    return _exact80(x.sign, kept, 0), flags
+
+
+# --- loads and stores ----------------------------------------------------------------------
+
+
+def from_int(value: int) -> tuple[int, int]:
+    """FILD m16/m32/m64: every 64-bit integer is exact in extended precision."""
+    if not -(1 << 63) <= value < 1 << 63:
+        raise ValueError(f"FILD loads at most 64-bit integers, got {value}")
+    return _exact80(int(value < 0), abs(value), 0), 0
+
+
+def from_f32(bits: int) -> tuple[int, int]:
+    """FLD m32: exact widening; DE for a denormal, IE and quieting for an SNaN."""
+    return _decode_ieee(bits, _F32)
+
+
+def from_f64(bits: int) -> tuple[int, int]:
+    """FLD m64: exact widening; DE for a denormal, IE and quieting for an SNaN."""
+    return _decode_ieee(bits, _F64)
+
+
+def to_f32(a: int, cw: int) -> tuple[int, int]:
+    """FST/FSTP m32: round to single under RC (PC does not apply); returns the bit pattern."""
+    return _to_ieee(a, cw, _F32)
+
+
+def to_f64(a: int, cw: int) -> tuple[int, int]:
+    """FST/FSTP m64: round to double under RC (PC does not apply); returns the bit pattern."""
+    return _to_ieee(a, cw, _F64)
+
+
+def _to_ieee(a: int, cw: int, fmt: _Format) -> tuple[int, int]:
+    x = _decode(a)
+    p = fmt.precision
+    exp_bits = (fmt.emax + 1).bit_length()
+    nan = ((1 << exp_bits) - 1) << (p - 1)
+    if x.kind is _Kind.INVALID:
+        return 1 << (exp_bits + p - 1) | nan | 1 << (p - 2), IE
+    if x.kind in _NANS:
+        frac = (x.sig | QUIET_BIT) >> (64 - p) & ((1 << (p - 1)) - 1)
+        return x.sign << (exp_bits + p - 1) | nan | frac, IE if x.kind is _Kind.SNAN else 0
+    if x.kind is _Kind.INF:
+        return _pack_ieee(_Rounded(x.sign, 0, 0, True, 0), fmt), 0
+    if x.kind is _Kind.ZERO:
+        return x.sign << (exp_bits + p - 1), 0
+    r = _round(x.sign, x.sig, x.exp, fmt, _rc(cw))
+    return _pack_ieee(r, fmt), r.flags
+
+
+def to_int(a: int, cw: int, bits: int) -> tuple[int, int]:
+    """FIST/FISTP m16/m32/m64: round under RC; the integer indefinite and IE when it won't fit.
+
+    Returns the two's complement bit pattern as an unsigned int of `bits` bits.
+    """
+    indefinite = 1 << (bits - 1)
+    x = _decode(a)
+    if x.kind is _Kind.ZERO:
+        return 0, 0
+    if x.kind is not _Kind.FINITE:
+        return indefinite, IE
+    if x.exp >= 0:
+        value, inexact, up = x.sig << x.exp, False, False
+    else:
+        value, inexact, up = _chop(x.sign, x.sig, -x.exp, _rc(cw))
+    signed = -value if x.sign else value
+    if not -indefinite <= signed < indefinite:
+        return indefinite, IE
+    return signed & ((1 << bits) - 1), (PE if inexact else 0) | (C1 if up else 0)
+
+
+# --- compares, sign operations, constants --------------------------------------------------
+
+
+def _ordinal(x: _Operand) -> int:
+    """An int that orders like the operand's value (infinities beyond every finite value)."""
+    if x.kind is _Kind.INF:
+        magnitude = 1 << (2 * BIAS + 64 + 1)
+    elif x.kind is _Kind.ZERO:
+        magnitude = 0
+    else:
+        magnitude = x.sig << (x.exp - (_EXT_EMIN - 63))
+    return -magnitude if x.sign else magnitude
+
+
+def compare(a: int, b: int, quiet: bool = False) -> tuple[int, int]:
+    """FCOM (or FUCOM with quiet=True): compare a (ST(0)) with b; returns (C3|C2|C0, flags).
+
+    a > b gives 0, a < b C0, a = b C3, unordered all three. FCOM raises IE for any NaN,
+    FUCOM only for an SNaN; both for an invalid encoding.
+    """
+    x, y = _decode(a), _decode(b)
+    kinds = (x.kind, y.kind)
+    if _Kind.INVALID in kinds or _Kind.SNAN in kinds:
+        return _UNORDERED, IE
+    if _Kind.QNAN in kinds:
+        return _UNORDERED, 0 if quiet else IE
+    flags = _denormal(x, y)
+    left, right = _ordinal(x), _ordinal(y)
+    if left > right:
+        return 0, flags
+    return (C0 if left < right else C3), flags
+
+
+def test(a: int) -> tuple[int, int]:
+    """FTST: compare a with +0.0."""
+    return compare(a, ZERO)
+
+
+def chs(a: int) -> tuple[int, int]:
+    """FCHS: flip the sign bit; no encoding raises anything."""
+    return a ^ SIGN_BIT, 0
+
+
+def abs_(a: int) -> tuple[int, int]:
+    """FABS: clear the sign bit; no encoding raises anything."""
+    return a & ~SIGN_BIT, 0
+
+
+def pi(cw: int) -> tuple[int, int]:
+    """FLDPI: the 66-bit constant rounded to 64 bits under RC (PC does not apply, no PE)."""
+    r = _round(0, _PI66, -64, _EXT, _rc(cw))
+    return _pack80(r), 0
+
+
+# --- conveniences --------------------------------------------------------------------------
+
+
+def to_float(a: int) -> float:
+    """The value as a Python float, rounded to nearest (for display and tests)."""
+    bits, _ = to_f64(a, 0x037F)
+    return struct.unpack("<d", bits.to_bytes(8, "little"))[0]
+
+
+def from_float(x: float) -> int:
+    """The extended value equal to the float x (exact; a signalling NaN comes back quiet)."""
+    return from_f64(int.from_bytes(struct.pack("<d", x), "little"))[0]

@@ -1,0 +1,119 @@
+"""Every runnable listing in asm/, with random inputs, agrees with unicorn (32-bit mode).
+
+Compared after the entry returns: all eight GPRs, the MMX registers (the physical x87
+registers' significands, which is what MMi is), every data segment and the stack. Inputs are
+random within each wrapper's documented domain (its header comment), so a difference is a
+difference in semantics, not a wrapper driven out of its contract.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pentsim import load
+from pentsim.exec import Machine
+from pentsim.exec.machine import STACK_SIZE, STACK_TOP
+from pentsim.isa.registers import GPR32
+from tests.oracle.jit import IS_X86_64, SKIP_REASON
+from tests.oracle.unicorn_run import run_unicorn
+
+ROOT = Path(__file__).resolve().parents[2]
+CASES = 25
+pytestmark = pytest.mark.skipif(not IS_X86_64, reason=SKIP_REASON)
+
+
+def _words(rng, n):
+    return rng.integers(-0x8000, 0x8000, n, dtype=np.int16).tobytes()
+
+
+def _dword(v: int) -> bytes:
+    return struct.pack("<I", v & 0xFFFFFFFF)
+
+
+def _qword(rng) -> bytes:
+    return rng.integers(0, 1 << 63, dtype=np.uint64).tobytes()
+
+
+def _float_bits(rng) -> int:
+    """A REAL4 bit pattern; never a signalling NaN, which unicorn loads without quieting
+    (oracles.md, x87 disagreement 8; the host-CPU tests cover that case)."""
+    bits = _any_float_bits(rng)
+    if bits & 0x7F800000 == 0x7F800000 and bits & 0x007FFFFF and not bits & 0x00400000:
+        bits |= 0x00400000
+    return bits
+
+
+def _any_float_bits(rng) -> int:
+    pick = rng.integers(0, 4)
+    if pick == 0:  # halves and their neighbours: the rounding cases
+        return struct.unpack("<I", struct.pack("<f", rng.integers(-1000, 1000) + 0.5))[0]
+    if pick == 1:  # beyond the int32 range, infinities, NaNs
+        return int(rng.choice([0x4F000000, 0xCF000001, 0x7F800000, 0xFF800000, 0x7FC00000,
+                               0x4F7FFFFF, 0x00000001]))
+    return int(rng.integers(0, 1 << 32))
+
+
+# entry -> (file, inputs(rng) -> (memory, args))
+LISTINGS = {
+    "zbuf_part1": ("asm/article/zbuf_part1.asm",
+                   lambda r: ({"z_start": _dword(r.integers(0, 1 << 32)),
+                               "dz": _dword(r.integers(0, 1 << 32))}, ())),
+    "zbuf_part2": ("asm/article/zbuf_part2.asm",
+                   lambda r: ({"low_z": _qword(r), "high_z": _qword(r), "z_inc": _qword(r),
+                               "n_groups": _dword(r.integers(0, 65)),
+                               "x0": _dword(r.integers(0, 4)), "colors": _words(r, 256),
+                               "screen": _words(r, 260), "zbuf": _words(r, 260)}, ())),
+    "zbuf_part34": ("asm/article/zbuf_part34.asm",
+                    lambda r: ({"low_z": _qword(r), "n_end": _dword(r.integers(0, 4)),
+                                "x0": _dword(r.integers(0, 4)), "colors": _words(r, 4),
+                                "screen": _words(r, 8), "zbuf": _words(r, 8)}, ())),
+    "zbuf_scanline": ("asm/article/zbuf_scanline.asm",
+                      lambda r: ({"z_start": _dword(r.integers(0, 1 << 32)),
+                                  "dz": _dword(r.integers(-1 << 20, 1 << 20)),
+                                  "n_pixels": _dword(r.integers(0, 257)),
+                                  "x0": _dword(r.integers(0, 4)), "colors": _words(r, 256),
+                                  "screen": _words(r, 260), "zbuf": _words(r, 260)}, ())),
+    "fast_ftol_call": ("asm/article/fast_ftol_call.asm",
+                       lambda r: ({"ftol_in": _dword(_float_bits(r))}, ())),
+    "_fast_ftol": ("asm/article/fast_ftol.asm", lambda r: ({}, (_float_bits(r),))),
+    "perspective_setup": ("asm/kernels/perspective_setup.asm",
+                          lambda r: ({k: _dword(r.integers(0, 1 << 32))
+                                      for k in ("u", "v", "du", "dv", "ddu", "ddv")}
+                                     | {"n_iter": _dword(r.integers(1, 65))}, ())),
+}
+
+
+def test_every_runnable_listing_is_covered():
+    runnable = {str(p.relative_to(ROOT)) for p in (ROOT / "asm").rglob("*.asm")}
+    assert runnable == {f for f, _ in LISTINGS.values()}
+
+
+@pytest.mark.parametrize("entry", sorted(LISTINGS))
+def test_listing_agrees_with_unicorn(entry):
+    path, inputs = LISTINGS[entry]
+    program = load(ROOT / path)
+    rng = np.random.default_rng(zlib.crc32(entry.encode()))
+    for case in range(CASES):
+        memory, args = inputs(rng)
+        regs = {n: int(rng.integers(0, 1 << 32)) for n in GPR32 if n != "esp"}
+        machine = Machine(program)
+        for name, data in memory.items():
+            machine.write(name, data)
+        for name, value in regs.items():
+            machine.set_register(name, value)
+        machine.call(entry, args=args)
+        oracle = run_unicorn(program, entry, regs, memory, args)
+        ours = {n: machine.state.gpr[i] for i, n in enumerate(GPR32)}
+        where = f"{entry} case {case}: inputs {memory} args {args} regs {regs}"
+        assert ours == oracle.gpr, where
+        assert machine.state.mant == oracle.mm, where
+        for seg in program.segments:
+            if seg.data:
+                assert machine.read(seg.base, len(seg.data)) == oracle.segments[seg.name], \
+                    f"{where}: segment {seg.name}"
+        assert machine.read(STACK_TOP - STACK_SIZE, STACK_SIZE) == oracle.stack, where
