@@ -13,6 +13,9 @@ import json
 import sys
 from collections.abc import Sequence
 
+from pentsim.exec.machine import DEFAULT_MAX_STEPS
+from pentsim.exec.run import Run, run
+from pentsim.isa import f80, registers
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import listing, to_json, to_source
@@ -30,6 +33,97 @@ def _parse(args: argparse.Namespace) -> int:
         else:
             sys.stdout.write(listing(program))
     return 0
+
+
+def _number(text: str) -> int:
+    """An integer as a user types it: 42, -1, 0x2A, 2Ah (MASM), 0b101."""
+    t = text.strip().replace("_", "")
+    try:
+        if t.lower().endswith("h") and t[:1].isdigit():
+            return int(t[:-1], 16)
+        return int(t, 0)
+    except ValueError:
+        raise PentsimError(f"{text!r} is not a number (write 42, -1, 0x2A or 2Ah)") from None
+
+
+def _assignments(items: list[str], what: str) -> dict[str, str]:
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise PentsimError(f"--{what} wants NAME=VALUE, got {item!r}")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def _run(args: argparse.Namespace) -> int:
+    program = assemble(args.file)
+    regs = {k: _number(v) for k, v in _assignments(args.set, "set").items()}
+    memory = {}
+    for name, value in _assignments(args.mem, "mem").items():
+        try:
+            memory[name] = bytes.fromhex(value)
+        except ValueError:
+            raise PentsimError(f"--mem {name}=… wants hex bytes such as '00 00 20 40'") from None
+    result = run(program, args.entry, regs=regs, memory=memory,
+                 args=[_number(a) for a in args.arg], max_steps=args.max_steps)
+    for warning in result.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(_run_json(result), indent=2))
+    else:
+        sys.stdout.write(_run_text(result))
+    return 0
+
+
+def _run_json(result: Run) -> dict:
+    regs = result.regs
+    width = {"eflags": 8, "fpu_cw": 4, "fpu_sw": 4, "fpu_tags": 4}
+    shown = {}
+    for name, value in regs.items():
+        digits = 16 if name.startswith("mm") else 20 if name.startswith("st") else \
+            width.get(name, 8)
+        shown[name] = f"0x{value:0{digits}x}"
+    memory = {d.name: result.memory(d.name).hex(" ")
+              for d in result.program.data_items if d.name}
+    return {"regs": shown, "memory": memory, "steps": result.steps,
+            "warnings": result.warnings}
+
+
+def _run_text(result: Run) -> str:
+    regs, changed = result.regs, result.changed()
+    tags = result.machine.state.tags
+    top = result.machine.state.top
+    lines = [f"{result.program.path}: {result.steps} instructions executed; the entry "
+             "returned", "registers (* = changed by the run):"]
+
+    def cell(name: str, text: str) -> str:
+        return f"{'*' if name in changed else ' '} {name:<6} {text}"
+
+    lines += ["  ".join(cell(n, f"{regs[n]:08x}") for n in registers.GPR32[i:i + 4])
+              for i in (0, 4)]
+    lines += ["  ".join(cell(f"mm{i}", f"{regs[f'mm{i}']:016x}") for i in range(j, j + 4))
+              for j in (0, 4)]
+    for j in range(8):
+        empty = tags[(top + j) & 7] == 3
+        value = "empty" if empty else f"{regs[f'st{j}']:020x}  {f80.to_float(regs[f'st{j}'])!r}"
+        lines.append(cell(f"st{j}", value))
+    flags = regs["eflags"]
+    names = " ".join(n for n, bit in (("CF", 1), ("PF", 4), ("AF", 16), ("ZF", 64),
+                                      ("SF", 128), ("DF", 1024), ("OF", 2048)) if flags & bit)
+    lines.append(cell("eflags", f"{flags:08x} [{names}]"))
+    lines.append(cell("fpu_cw", f"{regs['fpu_cw']:04x}") + "  " +
+                 cell("fpu_sw", f"{regs['fpu_sw']:04x}") + "  " +
+                 cell("fpu_tags", f"{regs['fpu_tags']:04x}"))
+    lines.append("memory:")
+    for d in result.program.data_items:
+        if not d.name:
+            continue
+        data = result.memory(d.name)
+        for k in range(0, max(len(data), 1), 16):
+            label = f"{d.name} ({d.kind.upper()}, {len(data)} bytes)" if k == 0 else ""
+            lines.append(f"  {d.address + k:08X}  {data[k:k + 16].hex(' '):<47}  {label}")
+    return "\n".join(lines) + "\n"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -51,6 +145,25 @@ def build_parser() -> argparse.ArgumentParser:
     shown.add_argument("--source", action="store_true",
                        help="print normalised MASM source that assembles to the same bytes")
     p.set_defaults(handler=_parse)
+
+    r = commands.add_parser(
+        "run", help="run a listing and print the final registers and memory",
+        description="Run one procedure of a listing from a fresh machine (GPRs 0, ESP at "
+                    "the top of a 64 KiB stack, FPU after FNINIT) until it returns, then "
+                    "print every register (changed ones marked) and every data symbol.")
+    r.add_argument("file", metavar="FILE", help="MASM listing to run")
+    r.add_argument("--entry", metavar="NAME",
+                   help="procedure or label to call (default: END's entry, else the first PROC)")
+    r.add_argument("--set", action="append", default=[], metavar="REG=VALUE",
+                   help="set a register first (eax=5, mm0=0x00ff00ff, eflags=0x202); repeatable")
+    r.add_argument("--mem", action="append", default=[], metavar="SYMBOL=HEX",
+                   help="write bytes at a data symbol first (ftol_in='00 00 20 40'); repeatable")
+    r.add_argument("--arg", action="append", default=[], metavar="VALUE",
+                   help="push a 32-bit argument for a cdecl entry (first --arg is [esp+4])")
+    r.add_argument("--max-steps", type=int, default=DEFAULT_MAX_STEPS, metavar="N",
+                   help=f"stop with an error after N instructions (default {DEFAULT_MAX_STEPS:,})")
+    r.add_argument("--json", action="store_true", help="print the final state as JSON")
+    r.set_defaults(handler=_run)
     return parser
 
 
@@ -59,7 +172,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.handler(args)
     except PentsimError as e:
-        print(e.render() if hasattr(e, "render") else f"error: {e}", file=sys.stderr)
+        print(e.render(), file=sys.stderr)
         return EXIT_USER_ERROR
     except BrokenPipeError:  # `pentsim parse … | head`
         return 0

@@ -690,8 +690,8 @@ class _Fpu:
     def check_mmx(self) -> None:
         """Warn when x87 code runs on a stack that MMX code left full (no EMMS between)."""
         st = self.st
-        if st.mmx_since is not None and self.instr.index not in self.ctx.warned:
-            self.ctx.warned.add(self.instr.index)
+        if st.mmx_since is not None and st.mmx_since not in self.ctx.warned:
+            self.ctx.warned.add(st.mmx_since)  # once per stretch of MMX code
             first = self.ctx.program.instructions[st.mmx_since]
             st.warnings.append(
                 f"{self.instr.loc}: {self.instr.text} runs after MMX code (from {first.loc}: "

@@ -14,7 +14,6 @@ class ExecFault(PentsimError):
 
     def __init__(self, message: str):
         super().__init__(message)
-        self.message = message
         self.where = ""
 
     def render(self) -> str:

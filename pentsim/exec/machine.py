@@ -141,7 +141,7 @@ class Machine:
         if region is not None:
             return region.base
         names = list(symbols) + [r.name for r in self.memory.regions]
-        raise PentsimError(f"no symbol or buffer named {where}. " + did_you_mean(where, names))
+        raise PentsimError(f"no symbol or buffer named {where}", did_you_mean(where, names))
 
     def write(self, where: str | int, data: bytes | np.ndarray) -> None:
         raw = data.tobytes() if isinstance(data, np.ndarray) else bytes(data)
@@ -191,7 +191,8 @@ class Machine:
         reg = registers.lookup(key)
         if reg is None or reg.kind not in ("gpr", "mmx"):
             known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
-            raise PentsimError(f"cannot set {name}. " + did_you_mean(name, known))
+            raise PentsimError(f"cannot set {name}", did_you_mean(name, known) or
+                               "registers: eax…edi (and ax, al …), mm0…mm7, eflags, fpu_cw")
         if reg.kind == "mmx":
             st.mant[reg.number] = value & ((1 << 64) - 1)
             st.sexp[reg.number] = 0xFFFF
@@ -213,9 +214,10 @@ class Machine:
         for s in self.program.symbols.values():
             if s.kind == "code" and s.name.lower() == name.lower():
                 return self._index_at(s.value, name)
-        labels = list(self.program.procs) + [s.name for s in self.program.symbols.values()
-                                              if s.kind == "code"]
-        raise PentsimError(f"unknown entry {name}. " + did_you_mean(name, labels))
+        labels = sorted({*self.program.procs, *(s.name for s in self.program.symbols.values()
+                                                 if s.kind == "code")})
+        raise PentsimError(f"unknown entry {name}", did_you_mean(name, labels) or
+                           "entries: " + ", ".join(labels[:10]))
 
     def _index_at(self, address: int, name: str) -> int:
         instr = self.program.at(address)

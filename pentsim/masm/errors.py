@@ -29,18 +29,24 @@ class SourceLoc:
 class PentsimError(Exception):
     """Base of every error that is the user's to fix (bad listing, bad run, bad option)."""
 
+    def __init__(self, message: str, hint: str = ""):
+        super().__init__(message)
+        self.message = message
+        self.hint = hint
+
+    def __str__(self) -> str:
+        return self.render()
+
+    def render(self) -> str:
+        return f"error: {self.message}" + (f"\n  {self.hint}" if self.hint else "")
+
 
 class MasmError(PentsimError):
     """A listing the assembler cannot accept, with its location and a hint."""
 
     def __init__(self, message: str, loc: SourceLoc | None = None, hint: str = ""):
-        super().__init__(message)
-        self.message = message
+        super().__init__(message, hint)
         self.loc = loc
-        self.hint = hint
-
-    def __str__(self) -> str:
-        return self.render()
 
     def render(self) -> str:
         """The full report: `file:line:col: error: message`, the line, a caret, the hint."""
