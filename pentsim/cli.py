@@ -19,6 +19,10 @@ from pentsim.isa import f80, registers
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import listing, to_json, to_source
+from pentsim.report.data import summaries
+from pentsim.report.schema import report_json
+from pentsim.report.text import summary_text, table_text, timeline_text
+from pentsim.timing import MODELS, RULES, Options, time_call
 
 EXIT_USER_ERROR = 2
 
@@ -58,15 +62,9 @@ def _assignments(items: list[str], what: str) -> dict[str, str]:
 
 def _run(args: argparse.Namespace) -> int:
     program = assemble(args.file)
-    regs = {k: _number(v) for k, v in _assignments(args.set, "set").items()}
-    memory = {}
-    for name, value in _assignments(args.mem, "mem").items():
-        try:
-            memory[name] = bytes.fromhex(value)
-        except ValueError:
-            raise PentsimError(f"--mem {name}=… wants hex bytes such as '00 00 20 40'") from None
-    result = run(program, args.entry, regs=regs, memory=memory,
-                 args=[_number(a) for a in args.arg], max_steps=args.max_steps)
+    regs, memory, call_args = _inputs(args)
+    result = run(program, args.entry, regs=regs, memory=memory, args=call_args,
+                 max_steps=args.max_steps)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
@@ -126,6 +124,52 @@ def _run_text(result: Run) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _inputs(args: argparse.Namespace) -> tuple[dict, dict, list[int]]:
+    regs = {k: _number(v) for k, v in _assignments(args.set, "set").items()}
+    memory = {}
+    for name, value in _assignments(args.mem, "mem").items():
+        try:
+            memory[name] = bytes.fromhex(value)
+        except ValueError:
+            raise PentsimError(f"--mem {name}=… wants hex bytes such as '00 00 20 40'") from None
+    return regs, memory, [_number(a) for a in args.arg]
+
+
+def _list_rules() -> int:
+    width = max(len(name) for name in RULES)
+    for rule in RULES.values():
+        print(f"{rule.name:<{width}}  {rule.summary}\n{'':<{width}}  source: "
+              f"pentium-mmx-timing.md {rule.source}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    if args.list_rules:
+        return _list_rules()
+    if not args.file:
+        raise PentsimError("pentsim report needs a FILE (or --list-rules)")
+    program = assemble(args.file)
+    regs, memory, call_args = _inputs(args)
+    options = Options(cpu=args.cpu, disabled=frozenset(args.no))
+    timeline, result = time_call(program, args.entry, args.model, options, args.warm, regs,
+                                 memory, call_args, args.max_steps)
+    for warning in result.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(report_json(timeline, args.warm), indent=2))
+        return 0
+    heading = f"{program.path}: {args.cpu.upper()} {args.model} model, " + \
+        ("warm (second call)" if args.warm else "cold (first call)") + \
+        (f", without {', '.join(args.no)}" if args.no else "")
+    parts = [heading]
+    for s in summaries(timeline):
+        parts += ["", summary_text(s), "", table_text(s)]
+    if args.timeline:
+        parts += ["", "U/V timeline:", timeline_text(timeline, args.timeline_limit)]
+    print("\n".join(parts))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="pentsim",
@@ -146,24 +190,54 @@ def build_parser() -> argparse.ArgumentParser:
                        help="print normalised MASM source that assembles to the same bytes")
     p.set_defaults(handler=_parse)
 
+    def add_inputs(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--entry", metavar="NAME", help="procedure or label to call (default: "
+                       "END's entry, else the first PROC)")
+        p.add_argument("--set", action="append", default=[], metavar="REG=VALUE",
+                       help="set a register first (eax=5, mm0=0x00ff00ff); repeatable")
+        p.add_argument("--mem", action="append", default=[], metavar="SYMBOL=HEX",
+                       help="write bytes at a data symbol first (x='00 00 20 40'); repeatable")
+        p.add_argument("--arg", action="append", default=[], metavar="VALUE",
+                       help="push a 32-bit argument for a cdecl entry (first is [esp+4])")
+        p.add_argument("--max-steps", type=int, default=DEFAULT_MAX_STEPS, metavar="N",
+                       help=f"stop after N instructions (default {DEFAULT_MAX_STEPS:,})")
+
     r = commands.add_parser(
         "run", help="run a listing and print the final registers and memory",
         description="Run one procedure of a listing from a fresh machine (GPRs 0, ESP at "
                     "the top of a 64 KiB stack, FPU after FNINIT) until it returns, then "
                     "print every register (changed ones marked) and every data symbol.")
     r.add_argument("file", metavar="FILE", help="MASM listing to run")
-    r.add_argument("--entry", metavar="NAME",
-                   help="procedure or label to call (default: END's entry, else the first PROC)")
-    r.add_argument("--set", action="append", default=[], metavar="REG=VALUE",
-                   help="set a register first (eax=5, mm0=0x00ff00ff, eflags=0x202); repeatable")
-    r.add_argument("--mem", action="append", default=[], metavar="SYMBOL=HEX",
-                   help="write bytes at a data symbol first (ftol_in='00 00 20 40'); repeatable")
-    r.add_argument("--arg", action="append", default=[], metavar="VALUE",
-                   help="push a 32-bit argument for a cdecl entry (first --arg is [esp+4])")
-    r.add_argument("--max-steps", type=int, default=DEFAULT_MAX_STEPS, metavar="N",
-                   help=f"stop with an error after N instructions (default {DEFAULT_MAX_STEPS:,})")
+    add_inputs(r)
     r.add_argument("--json", action="store_true", help="print the final state as JSON")
     r.set_defaults(handler=_run)
+
+    c = commands.add_parser(
+        "report", help="run a listing and report its P55C cycles: pairing, CPI, stalls, why",
+        description="Run one procedure with a Trace and time it on a model of the Pentium MMX "
+                    "(or the P54C): a summary (instructions, clocks, CPI, IPC, pairing %, "
+                    "stalls by reason) for the whole run and for each '; PMMX-BEGIN name' "
+                    "region, a per-instruction table with the reason for every stall and "
+                    "every failure to pair, and optionally the U/V timeline. By default the "
+                    "call is a first call: cold caches, empty BTB.")
+    c.add_argument("file", metavar="FILE", nargs="?", help="MASM listing to run and time")
+    add_inputs(c)
+    c.add_argument("--json", action="store_true", help="print the pentsim.report/1 JSON")
+    c.add_argument("--warm", action="store_true",
+                   help="call the entry once first and report the second call")
+    c.add_argument("--cpu", choices=("p55c", "p54c"), default="p55c",
+                   help="P55C (Pentium MMX, default) or P54C (Pentium without MMX)")
+    c.add_argument("--model", choices=sorted(MODELS), default="full",
+                   help="full (every rule, default), pairing (pairing only, no stalls) or "
+                        "count (one clock per instruction)")
+    c.add_argument("--no", action="append", default=[], metavar="RULE",
+                   help="switch a rule off (ablation); repeatable; see --list-rules")
+    c.add_argument("--timeline", action="store_true", help="also print the U/V timeline")
+    c.add_argument("--timeline-limit", type=int, default=200, metavar="N",
+                   help="issue slots the timeline shows (default 200)")
+    c.add_argument("--list-rules", action="store_true",
+                   help="list the timing rules with their sources and exit")
+    c.set_defaults(handler=_report)
     return parser
 
 

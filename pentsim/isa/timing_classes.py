@@ -1,0 +1,228 @@
+"""The documented timing class of every instruction form: pairability, clocks, unit, overlap.
+
+These are the facts the P55C timing model starts from, one `TimingClass` per instruction
+form, with the source of each number. Tags refer to ../shared/reference/pentium-mmx-timing.md:
+[A00 §28.1] is Agner Fog's integer table (that file's §8.1), [A00 §28.2] the x87 table (§8.2),
+[A00 §10.1] the pairing rules (§2.2, §2.3), [A00 §28.3]/[A00 §10.1 rule 10] the MMX rules
+(§6). Clocks are Agner's minimums: cached, aligned, predicted. The timing model adds every
+stall on top; nothing here is tuned to a measured result.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Literal
+
+from pentsim.masm.program import Imm, Instr, Mem, Reg
+
+Pairing = Literal["UV", "PU", "PV", "NP"]
+MemKind = Literal["none", "mov", "rm", "rmw"]
+
+
+@dataclass(frozen=True, slots=True)
+class TimingClass:
+    """How one instruction form behaves in the pipes when nothing stalls it.
+
+    `clocks`: clocks the instruction occupies its pipe when issued alone. `mem` places it in
+    the imperfect-pairing matrix (reg-only and MOV count as one class). `unit` is the MMX
+    unit it needs ('shifter', 'multiplier'). `latency`: clocks from issue until a dependent
+    instruction may use the result (MMX multiply 3, x87 per table); 0 means `clocks`.
+    For x87, `int_overlap`/`fp_overlap` are the trailing clocks that later integer / FP
+    instructions may overlap, `fx` marks the FP instructions that pair with a following
+    FXCH, and `store_early` the stores that need their data one clock early.
+    """
+
+    pairing: Pairing
+    clocks: int
+    source: str
+    mem: MemKind = "none"
+    unit: str | None = None
+    latency: int = 0
+    int_overlap: int = 0
+    fp_overlap: int = 0
+    fx: bool = False
+    store_early: bool = False
+    mmx_external: bool = False  # an MMX op that touches memory or a GPR: U only [A00 §10.1]
+
+    @property
+    def result_latency(self) -> int:
+        return self.latency or self.clocks
+
+
+_INT = "A00 §28.1"
+_X87 = "A00 §28.2"
+_MMX = "A00 §10.1 rule 10, §28.3"
+_ALU = frozenset({"add", "sub", "and", "or", "xor"})
+_SHIFTS = frozenset({"shl", "shr", "sar"})
+_ROTATES = frozenset({"rol", "ror"})
+_CARRY_ROTATES = frozenset({"rcl", "rcr"})
+_MMX_MULTIPLY = frozenset({"pmullw", "pmulhw", "pmaddwd"})
+_MMX_SHIFTER = frozenset({"psllw", "pslld", "psllq", "psrlw", "psrld", "psrlq", "psraw", "psrad",
+                          "packsswb", "packssdw", "packuswb", "punpcklbw", "punpcklwd",
+                          "punpckldq", "punpckhbw", "punpckhwd", "punpckhdq"})
+
+
+def _kinds(instr: Instr) -> tuple[str, ...]:
+    """'r', 'm', 'i', 'mm', 'st' or 't' (a branch target) per operand."""
+    out = []
+    for op in instr.operands:
+        if isinstance(op, Reg):
+            out.append({"gpr": "r", "mmx": "mm", "st": "st"}.get(op.reg.kind, "r"))
+        elif isinstance(op, Mem):
+            out.append("m")
+        elif isinstance(op, Imm):
+            out.append("i")
+        else:
+            out.append("t")
+    return tuple(out)
+
+
+def _small(instr: Instr) -> bool:
+    """An 8- or 16-bit operand: MUL/IMUL r8/r16/m8/m16 take longer [A00 §28.1]."""
+    op = instr.operands[0]
+    size = op.reg.size if isinstance(op, Reg) else op.size
+    return size in (1, 2)
+
+
+def _integer(instr: Instr) -> TimingClass:
+    m, k = instr.mnemonic, _kinds(instr)
+    first = k[0] if k else ""
+    if m == "mov":
+        mem = "mov" if "m" in k else "none"
+        return TimingClass("UV", 1, _INT, mem)
+    if m in _ALU or m == "cmp":
+        if first == "m":
+            return TimingClass("UV", 2, _INT, "rm") if m == "cmp" else \
+                TimingClass("UV", 3, _INT, "rmw")
+        return TimingClass("UV", 2 if "m" in k else 1, _INT, "rm" if "m" in k else "none")
+    if m in ("adc", "sbb"):
+        clocks, mem = (3, "rmw") if first == "m" else (2, "rm") if "m" in k else (1, "none")
+        return TimingClass("PU", clocks, _INT, mem)
+    if m == "test":
+        if k == ("r", "i"):
+            accumulator = instr.operands[0].reg.number == 0
+            return TimingClass("UV" if accumulator else "NP", 1,
+                               _INT + ", A00 §26.14 (TEST imm pairs only with AL/AX/EAX)")
+        if k == ("m", "i"):
+            return TimingClass("NP", 2, _INT, "rm")
+        return TimingClass("UV", 2 if "m" in k else 1, _INT, "rm" if "m" in k else "none")
+    if m in ("inc", "dec"):
+        return TimingClass("UV", 3, _INT, "rmw") if first == "m" else TimingClass("UV", 1, _INT)
+    if m in ("neg", "not"):
+        return TimingClass("NP", 3 if first == "m" else 1, _INT)
+    if m in _SHIFTS:
+        if k[1] == "r":  # by CL
+            return TimingClass("NP", 5 if first == "m" else 4, _INT)
+        return TimingClass("PU", 3 if first == "m" else 1, _INT, "rmw" if first == "m" else "none")
+    if m in _ROTATES or m in _CARRY_ROTATES:
+        by_one = k[1] == "i" and instr.operands[1].value == 1
+        if by_one:
+            return TimingClass("PU", 3 if first == "m" else 1, _INT,
+                               "rmw" if first == "m" else "none")
+        if k[1] == "r":
+            table = (4, 5) if m in _ROTATES else (7, 9)
+        else:
+            table = (1, 3) if m in _ROTATES else (8, 10)
+        return TimingClass("NP", table[first == "m"], _INT)
+    if m in ("shld", "shrd"):
+        return TimingClass("NP", 5 if first == "m" else 4, _INT)
+    if m in ("mul", "imul"):
+        return TimingClass("NP", 11 if len(k) == 1 and _small(instr) else 9, _INT)
+    if m in ("div", "idiv"):
+        size = instr.operands[0].reg.size if first == "r" else instr.operands[0].size
+        table = {1: 17, 2: 25, 4: 41} if m == "div" else {1: 22, 2: 30, 4: 46}
+        return TimingClass("NP", table[size], _INT)
+    fixed = {
+        "movzx": ("NP", 3), "movsx": ("NP", 3), "lea": ("UV", 1), "nop": ("UV", 1),
+        "cbw": ("NP", 3), "cwde": ("NP", 3), "cwd": ("NP", 2), "cdq": ("NP", 2),
+        "clc": ("NP", 2), "stc": ("NP", 2), "cld": ("NP", 2), "std": ("NP", 2),
+        "loop": ("NP", 5), "jecxz": ("NP", 4),
+    }
+    if m in fixed:
+        pairing, clocks = fixed[m]
+        return TimingClass(pairing, clocks, _INT)
+    if m == "xchg":
+        if "m" in k:
+            return TimingClass("NP", 15, _INT + " (>15: implicit LOCK)")
+        eax = any(isinstance(o, Reg) and o.reg.number == 0 and o.reg.size == 4
+                  for o in instr.operands)
+        return TimingClass("NP", 2 if eax else 3, _INT)
+    if m == "push":
+        return TimingClass("NP", 2, _INT) if first == "m" else TimingClass("UV", 1, _INT)
+    if m == "pop":
+        return TimingClass("NP", 3, _INT) if first == "m" else TimingClass("UV", 1, _INT)
+    if m.startswith("set"):
+        return TimingClass("NP", 2 if first == "m" else 1, _INT)
+    if m in ("jmp", "call"):
+        return TimingClass("PV", 1, _INT) if first == "t" else TimingClass("NP", 2, _INT)
+    if m.startswith("j"):
+        return TimingClass("PV", 1, _INT)
+    if m == "ret":
+        return TimingClass("NP", 3 if k else 2, _INT)
+    raise KeyError(f"no timing class for {m}")
+
+
+def _mmx(instr: Instr) -> TimingClass:
+    m, k = instr.mnemonic, _kinds(instr)
+    if m == "emms":
+        return TimingClass("NP", 1, _MMX)
+    unit = "multiplier" if m in _MMX_MULTIPLY else "shifter" if m in _MMX_SHIFTER else None
+    external = "m" in k or "r" in k
+    return TimingClass("UV", 1, _MMX, "mov" if "m" in k else "none", unit=unit,
+                       latency=3 if unit == "multiplier" else 0,
+                       store_early=k[0] in ("m", "r"), mmx_external=external)
+
+
+_FX = frozenset({"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
+                 "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
+                 "fdivrp"})
+
+
+def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
+    m, k = instr.mnemonic, _kinds(instr)
+    mem = k[0] == "m" if k else False
+    size = instr.operands[0].size if mem else 0
+    fx = m in _FX
+    if m == "fld":
+        return TimingClass("NP", 3, _X87) if size == 10 else TimingClass("NP", 1, _X87, fx=True)
+    if m in ("fst", "fstp"):
+        if not mem:
+            return TimingClass("NP", 1, _X87)
+        return TimingClass("NP", 3, _X87) if size == 10 else \
+            TimingClass("NP", 2, _X87, store_early=True)
+    if m in ("fadd", "fsub", "fsubr", "fmul", "faddp", "fsubp", "fsubrp", "fmulp"):
+        return TimingClass("NP", 3, _X87, int_overlap=2, fp_overlap=2, fx=True)
+    if m in ("fdiv", "fdivr", "fdivp", "fdivrp"):
+        clocks = {24: 19, 53: 33, 64: 39}[precision_bits]
+        return TimingClass("NP", clocks, _X87 + " (19/33/39 by precision control)",
+                           int_overlap=clocks - 1, fp_overlap=2, fx=True)
+    fixed = {
+        "fild": (3, 2, 2), "fist": (6, 0, 0), "fistp": (6, 0, 0), "fldz": (2, 0, 0),
+        "fld1": (2, 0, 0), "fldpi": (5, 2, 2), "fnstsw": (6, 0, 0), "fstsw": (6, 0, 0),
+        "fldcw": (8, 0, 0), "fnstcw": (2, 0, 0), "fstcw": (2, 0, 0), "fchs": (1, 0, 0),
+        "fabs": (1, 0, 0), "fcom": (1, 0, 0), "fcomp": (1, 0, 0), "fcompp": (1, 0, 0),
+        "fiadd": (6, 2, 2), "fisub": (6, 2, 2), "fimul": (6, 2, 2), "ftst": (1, 0, 0),
+        "frndint": (9, 0, 0), "fsqrt": (70, 69, 2), "fxch": (1, 0, 0), "fninit": (12, 0, 0),
+        "finit": (12, 0, 0), "fwait": (1, 0, 0),
+    }
+    clocks, int_ov, fp_ov = fixed[m]
+    note = " (FLDCW: 8 per A00/86Box, 7 per GPBB/MAME; the model's parameter)" \
+        if m == "fldcw" else ""
+    return TimingClass("NP", clocks, _X87 + note, int_overlap=int_ov, fp_overlap=fp_ov, fx=fx)
+
+
+def timing_class(instr: Instr, precision_bits: int = 64) -> TimingClass:
+    """The documented class of `instr`; `precision_bits` (x87 PC) matters only for FDIV."""
+    from pentsim.isa.mnemonics import FAMILY
+
+    family = FAMILY[instr.mnemonic]
+    if family == "mmx":
+        return _mmx(instr)
+    if family == "x87":
+        return _x87(instr, precision_bits)
+    return _integer(instr)
+
+
+def with_clocks(tc: TimingClass, clocks: int) -> TimingClass:
+    """A copy with other clocks (a model parameter such as FLDCW 7 instead of 8)."""
+    return replace(tc, clocks=clocks)

@@ -1,0 +1,455 @@
+"""The P55C (and P54C) U/V pipe model over a Trace: pairing, stalls, clocks, and reasons.
+
+In-order, two pipes in lockstep (timing reference §2.1): each issue slot takes the next
+instruction for U and, when every pairing rule allows, the one after it for V; the slot
+starts when its instructions are decoded, their operands are ready and nothing else blocks
+them, and it lasts as long as its slower half (or the imperfect-pairing matrix says). The
+rules are methods named after `options.RULES`; each checks `self.opt.on(name)` so that any
+one can be switched off for ablation.
+
+Not modelled (the reference gives no usable rule, or the listings do not need it): the L2
+cache and DRAM pages (every miss costs `miss_clocks`), self-modifying code, segment loads,
+interrupts, the P54C BTB's tagging by the preceding pair, close-jump BTB aliasing, and
+string instructions (pentsim does not execute them).
+"""
+
+from __future__ import annotations
+
+from pentsim.exec.machine import Trace
+from pentsim.isa.mnemonics import MMX
+from pentsim.masm.errors import PentsimError
+from pentsim.masm.program import Program
+from pentsim.timing.branch import P5Predictor, PmmxPredictor
+from pentsim.timing.cache import Cache
+from pentsim.timing.options import Options
+from pentsim.timing.static import StaticInfo, static_table
+from pentsim.timing.timeline import Issue, Stall, Timeline
+
+# Imperfect pairing: clocks of a pair by U class x V class (0 reg-only/MOV, 1 RM, 2 RMW).
+PAIR_MATRIX = ((1, 2, 3), (2, 2, 3), (3, 4, 5))  # [A00 §10.2 rule 4]
+_MEM_CLASS = {"none": 0, "mov": 0, "rm": 1, "rmw": 2}
+_FXCH_PARTNERS = {"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
+                  "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
+                  "fdivrp"}
+_CONDITIONAL = {"jcc", "loop", "jecxz"}
+_DECODE_DETAIL = {"I-cache miss": "code cache miss: line fetched before decode",
+                  "prefix decode": "66h/67h or other prefix decode clocks",
+                  "decode": "decoder: long instruction or FIFO refill"}
+_BRANCHES = _CONDITIONAL | {"jmp", "call", "ret"}
+
+
+def _aligned(address: int, size: int) -> bool:
+    """No misalignment penalty: word addr MOD 4 < 3; dword/fword 4; qword/tbyte 8 [A00 §6]."""
+    if size == 1:
+        return True
+    if size == 2:
+        return address % 4 < 3
+    return address % (4 if size in (4, 6) else 8) == 0
+
+
+class P55CModel:
+    """The full model. Caches, BTB and decode state persist across `run` calls (warm runs)."""
+
+    name = "full"
+
+    def __init__(self, program: Program, options: Options | None = None):
+        self.program = program
+        self.opt = options or Options()
+        if not self.opt.p55c and any(i.mnemonic in MMX for i in program.instructions):
+            raise PentsimError("the P54C has no MMX instructions; use --cpu p55c")
+        self.info = static_table(program, self.opt)
+        p55c = self.opt.p55c
+        size, ways = (16384, 4) if p55c else (8192, 2)
+        self.dcache, self.icache = Cache(size, ways), Cache(size, ways)
+        self.predictor = PmmxPredictor() if p55c else P5Predictor()
+        self.seen: set[int] = set()  # static instructions executed before (P54C first-time)
+
+    # ---- the run ----------------------------------------------------------------------
+    def run(self, trace: Trace) -> Timeline:
+        steps, info = trace.steps, self.info
+        timeline = Timeline(self.name, self.opt.cpu)
+        self._reset_run()
+        n, k = len(steps), 0
+        while k < n:
+            u = info[steps[k][0]]
+            v = info[steps[k + 1][0]] if k + 1 < n else None
+            why_not = self._pair_reason(u, v, steps, k) if v is not None else "end of trace"
+            members = [k] if why_not else [k, k + 1]
+            issue_clock, stalls = self._start(members, steps)
+            duration = self._duration(members, steps)
+            self._commit(members, steps, issue_clock, duration)
+            for j, member in enumerate(members):
+                timeline.issues.append(Issue(
+                    member, info[steps[member][0]].instr, "UV"[j], issue_clock,
+                    duration, members[1 - j] if len(members) == 2 else None,
+                    tuple(stalls[j]), why_not if j == 0 and why_not != "end of trace" else None))
+            k += len(members)
+        timeline.end = self.clock
+        return timeline
+
+    def _reset_run(self) -> None:
+        self.clock = 0  # earliest start of the next slot
+        self.ready: dict[str, int] = {}  # register -> clock its value is ready
+        self.writer: dict[str, int] = {}  # register -> line of its last writer
+        self.writer_kind: dict[str, str | None] = {}  # register -> MMX unit of its writer
+        self.penalty: tuple[int, str] | None = None  # a mispredict the next slot pays for
+        self.prev_writes: dict[str, bool] = {}  # regs the previous slot wrote -> stack-kind
+        self.fp_ready = [0] * 8  # x87 physical register -> ready clock
+        self.fp_free = 0  # the FPU accepts the next x87 instruction
+        self.last_fmul = -10
+        self.top = 0
+        self.after_emms = False
+        self.last_mode = ""  # "mmx" or "x87": the family of the last such instruction
+        self.write_buffers = [0] * (4 if self.opt.p55c else 2)
+        self.dec_clock = 0  # the decoder's current clock
+        self.dec_used = 0  # instructions decoded in it
+        self.decoded: dict[int, int] = {}  # step -> clock it is decoded
+        self.decode_cause: dict[int, str] = {}  # step -> why its decode was late
+        self.issued: dict[int, int] = {}  # step -> issue clock (for FIFO room)
+        self.redirect = 0  # the decoder may not start before this (after a mispredict)
+
+    # ---- pairing ------------------------------------------------------------------------
+    def _pair_reason(self, u: StaticInfo, v: StaticInfo, steps, k: int) -> str | None:
+        """None when u (in U) and v (in V) pair; otherwise why not, for the report."""
+        on, p55c = self.opt.on, self.opt.p55c
+        if u.kind in _BRANCHES:
+            return "a branch issued in U runs alone"
+        if u.family == "x87" or v.family == "x87":
+            return self._fp_pair_reason(u, v)
+        if on("pair.classes"):
+            if u.tc.pairing not in ("UV", "PU"):
+                return f"{u.instr.mnemonic.upper()} never pairs (NP)" if u.tc.pairing == "NP" \
+                    else f"{u.instr.mnemonic.upper()} pairs only in V"
+            if v.tc.pairing not in ("UV", "PV"):
+                name = v.instr.mnemonic.upper()
+                return f"next ({name}) never pairs (NP)" if v.tc.pairing == "NP" else \
+                    f"next ({name}) pairs only in U"
+        if on("mmx.external"):
+            if v.tc.mmx_external:
+                return f"U-only: next ({v.instr.mnemonic.upper()}) accesses memory or a GPR"
+            if u.tc.mmx_external and v.family != "mmx":
+                return "U-only: MMX memory access pairs only with a register-only MMX instruction"
+        if on("pair.disp_imm") and (v.disp_and_imm or (not p55c and u.disp_and_imm)):
+            return "displacement and immediate: U only" if p55c else \
+                "displacement and immediate: does not pair"
+        if on("pair.prefix"):
+            reason = self._prefix_reason(u, v)
+            if reason:
+                return reason
+        if on("pair.first_time") and not p55c and u.instr.index not in self.seen \
+                and u.length != 1:
+            return "first execution: pairs only after a 1-byte instruction (P54C)"
+        if on("mmx.units") and u.tc.unit is not None and u.tc.unit == v.tc.unit:
+            return f"{u.tc.unit} busy (one MMX {u.tc.unit})"
+        if on("pair.deps"):
+            return self._dependency_reason(u, v)
+        return None
+
+    def _prefix_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
+        if self.opt.p55c:
+            if v.seg_prefixes or v.other_prefixes:
+                return "next has a segment/REP prefix: U only"
+            return None
+        prefixed = v.op66 or v.seg_prefixes or v.other_prefixes or \
+            (v.has_0f and v.kind != "jcc")
+        return "next has a prefix (or 0Fh): U only on the P54C" if prefixed else None
+
+    def _dependency_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
+        stack_pair = u.stack_op and v.stack_op and (u.kind, v.kind) in (
+            ("push", "push"), ("push", "call"), ("pop", "pop"))
+        for reg in sorted(u.writes):
+            if stack_pair and reg == "esp":
+                continue
+            if reg in v.reads:
+                return f"RAW {reg.upper()} from line {u.instr.loc.line}"
+            if reg in v.writes:
+                return f"WAW {reg.upper()} with line {u.instr.loc.line}"
+        if u.flags_written & v.flags_read and v.kind != "jcc":
+            return f"RAW flags from line {u.instr.loc.line}"
+        return None
+
+    def _fp_pair_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
+        if v.instr.mnemonic == "fxch" and self.opt.on("x87.fxch") and \
+                u.instr.mnemonic in _FXCH_PARTNERS:
+            return None
+        return "x87 instructions pair only as FLD/FADD/FMUL/… + FXCH"
+
+    # ---- when a slot can start --------------------------------------------------------
+    def _start(self, members: list[int], steps) -> tuple[int, list[list[Stall]]]:
+        """The issue clock of the slot, and the stalls that delayed each member."""
+        on = self.opt.on
+        stalls: list[list[Stall]] = [[] for _ in members]
+        start = self.clock
+        if self.penalty is not None:
+            clocks, detail = self.penalty
+            stalls[0].append(Stall("mispredict", clocks, detail))
+            start += clocks
+            self.penalty = None
+        # decode (prefixes, long instructions, FIFO) and code-cache misses
+        for j, member in enumerate(members):
+            ready = self._decode(member, steps)
+            if ready > start:
+                cause = self.decode_cause.pop(member, "decode")
+                stalls[j].append(Stall(cause, ready - start, _DECODE_DETAIL[cause]))
+                start = ready
+        for j, member in enumerate(members):
+            s = self.info[steps[member][0]]
+            start = self._operand_waits(s, start, stalls[j])
+            if s.family == "x87":
+                start = self._fpu_waits(s, start, stalls[j])
+            if on("transition.mmx_fp"):
+                extra = self._transition(s)
+                if extra:
+                    stalls[j].append(Stall("transition", extra, "first x87 after EMMS"
+                                           if s.family == "x87" else "first MMX after x87"))
+                    start += extra
+        # AGI: one clock for the whole slot (lockstep)
+        if on("agi"):
+            for j, member in enumerate(members):
+                s = self.info[steps[member][0]]
+                agi = self._agi(s)
+                if agi:
+                    stalls[j].append(Stall("AGI", 1, f"AGI {agi.upper()}"))
+                    start += 1
+                    break
+        start = self._memory_waits(members, steps, start, stalls)
+        return start, stalls
+
+    def _operand_waits(self, s: StaticInfo, start: int, stalls: list[Stall]) -> int:
+        """Results not yet ready: MMX multiply latency and the store-early rule."""
+        on = self.opt.on
+        for reg in s.reads:
+            ready = self.ready.get(reg, 0)
+            if s.store_source == reg and on("store.early"):
+                ready += 1
+            if ready > start:
+                mul = self.writer_kind.get(reg) == "multiplier"
+                if mul and not on("mmx.multiply_latency"):
+                    continue
+                code = "store data not ready" if s.store_source == reg else "latency"
+                stalls.append(Stall(code, ready - start,
+                                    f"RAW {reg.upper()} from line {self.writer.get(reg, '?')}"))
+                start = ready
+        return start
+
+    def _fpu_waits(self, s: StaticInfo, start: int, stalls: list[Stall]) -> int:
+        if not self.opt.on("x87.latency"):
+            return start
+        if self.fp_free > start:
+            stalls.append(Stall("FPU busy", self.fp_free - start, "x87 unit busy"))
+            start = self.fp_free
+        if s.instr.mnemonic in ("fmul", "fmulp") and self.last_fmul + 2 > start:
+            stalls.append(Stall("FPU busy", self.last_fmul + 2 - start,
+                                "FMUL cannot start in the clock after an FMUL"))
+            start = self.last_fmul + 2
+        for i in s.fp_reads:
+            ready = self.fp_ready[(self.top + i) & 7]
+            if s.tc.store_early and i == 0 and self.opt.on("store.early"):
+                ready += 1
+            if ready > start:
+                code = "store data not ready" if s.tc.store_early else "latency"
+                stalls.append(Stall(code, ready - start, f"RAW ST({i})"))
+                start = ready
+        return start
+
+    def _transition(self, s: StaticInfo) -> int:
+        if s.family == "x87" and self.after_emms:
+            return self.opt.emms_fp_clocks
+        if s.family == "mmx" and self.last_mode == "x87":
+            return self.opt.fp_mmx_clocks
+        return 0
+
+    def _agi(self, s: StaticInfo) -> str | None:
+        for reg in sorted(s.address_regs):
+            stack_writer = self.prev_writes.get(reg)
+            if stack_writer is None:
+                continue
+            if reg == "esp" and stack_writer:
+                continue  # ESP changed by PUSH/POP/CALL/RET is predicted: no AGI [A00 §9]
+            return reg
+        return None
+
+    def _memory_waits(self, members: list[int], steps, start: int,
+                      stalls: list[list[Stall]]) -> int:
+        on = self.opt.on
+        for j, member in enumerate(members):
+            for address, size, write in steps[member][1]:
+                if on("misaligned") and not _aligned(address, size):
+                    stalls[j].append(Stall("misaligned", 3, f"{size}-byte access at "
+                                           f"{address:#x}"))
+                    start += 3
+                if write:
+                    if on("cache.data") and self.dcache.write(address, size):
+                        start = self._write_buffer(start, stalls[j])
+                elif on("cache.data") and self.dcache.read(address, size):
+                    stalls[j].append(Stall("D-cache miss", self.opt.miss_clocks,
+                                           f"read at {address:#x}"))
+                    start += self.opt.miss_clocks
+        if len(members) == 2 and on("imperfect.bank"):
+            a, b = steps[members[0]][1], steps[members[1]][1]
+            if a and b and any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in a for y in b):
+                stalls[1].append(Stall("bank conflict", 1, "both halves use one cache bank"))
+                start += 1
+        return start
+
+    def _write_buffer(self, start: int, stalls: list[Stall]) -> int:
+        if not self.opt.on("write_buffers"):
+            return start
+        buffers = self.write_buffers
+        i = min(range(len(buffers)), key=buffers.__getitem__)
+        if buffers[i] > start:
+            stalls.append(Stall("write buffers full", buffers[i] - start, "4 write misses "
+                                "pending" if self.opt.p55c else "2 write misses pending"))
+            start = buffers[i]
+        buffers[i] = start + self.opt.write_clocks
+        return start
+
+    # ---- decode -----------------------------------------------------------------------
+    def _decode(self, member: int, steps) -> int:
+        """The clock by which `member` is decoded (in order; computed once per step)."""
+        if member in self.decoded:
+            return self.decoded[member]
+        s = self.info[steps[member][0]]
+        on, p55c = self.opt.on, self.opt.p55c
+        clock = max(self.dec_clock, self.redirect)
+        if clock > self.dec_clock:
+            self.dec_used = 0
+        fifo = 4 if p55c else 2
+        if on("decode.fifo") and member - fifo in self.issued:
+            room = self.issued[member - fifo]
+            if room > clock:
+                clock, self.dec_used = room, 0
+        if on("cache.code"):
+            misses = self.icache.read(s.instr.address, s.length)
+            if misses:
+                clock, self.dec_used = clock + misses * self.opt.miss_clocks, 0
+                self.decode_cause[member] = "I-cache miss"
+        extra, alone = self._decode_cost(s) if on("decode.prefix") or on("decode.long") \
+            else (0, False)
+        if extra and member not in self.decode_cause:
+            self.decode_cause[member] = "prefix decode"
+        if alone or self.dec_used >= 2:
+            if self.dec_used:
+                clock += 1
+            self.dec_used = 0
+        clock += extra
+        self.decoded[member] = clock
+        self.dec_clock = clock
+        self.dec_used = 2 if alone else self.dec_used + 1
+        return clock
+
+    def _decode_cost(self, s: StaticInfo) -> tuple[int, bool]:
+        on = self.opt.on
+        extra, alone = 0, False
+        if on("decode.prefix"):
+            if self.opt.p55c:
+                prefixes = s.op66 + s.seg_prefixes + s.other_prefixes
+                if s.op66:
+                    extra, alone = 2 + (prefixes - 1), True
+                elif prefixes:
+                    extra, alone = prefixes, True
+            else:
+                prefixes = s.op66 + s.seg_prefixes + s.other_prefixes + \
+                    (1 if s.has_0f and s.kind != "jcc" else 0)
+                extra, alone = prefixes, prefixes > 0
+        if on("decode.long") and self.opt.p55c and s.length > 7:
+            alone = True
+        return extra, alone
+
+    # ---- how long a slot lasts --------------------------------------------------------
+    def _duration(self, members: list[int], steps) -> int:
+        infos = [self.info[steps[m][0]] for m in members]
+        clocks = [self._clocks(s) for s in infos]
+        if len(infos) == 1:
+            return clocks[0]
+        u, v = infos
+        if v.instr.mnemonic == "fxch":
+            after = steps[members[1] + 1][0] if members[1] + 1 < len(steps) else None
+            imperfect = after is None or self.info[after].family != "x87"
+            return clocks[0] + (1 if imperfect and self.opt.on("x87.fxch") else 0)
+        if self.opt.on("imperfect.rm_rmw"):
+            matrix = PAIR_MATRIX[_MEM_CLASS[u.tc.mem]][_MEM_CLASS[v.tc.mem]]
+            return max(matrix, *clocks)
+        return max(clocks)
+
+    def _clocks(self, s: StaticInfo) -> int:
+        if s.family == "x87" and self.opt.on("x87.latency"):
+            return max(1, s.tc.clocks - s.tc.int_overlap)
+        if s.instr.mnemonic == "fxch" and not self.opt.on("x87.fxch"):
+            return 0
+        return s.tc.clocks
+
+    # ---- after the slot ---------------------------------------------------------------
+    def _commit(self, members: list[int], steps, start: int, duration: int) -> None:
+        end = start + duration
+        prev: dict[str, bool] = {}
+        penalty = 0
+        for j, member in enumerate(members):
+            index, _, nxt = steps[member]
+            s = self.info[index]
+            self.issued[member] = start
+            self.seen.add(index)
+            ready = start + s.tc.result_latency if s.tc.unit == "multiplier" else end
+            for reg in s.writes:
+                self.ready[reg] = ready
+                self.writer[reg] = s.instr.loc.line
+                self.writer_kind[reg] = s.tc.unit
+                prev[reg] = s.stack_writer and reg == "esp"
+            if s.family == "x87":
+                self._commit_fp(s, start)
+            if s.family in ("mmx", "x87"):
+                self.after_emms = s.instr.mnemonic == "emms"
+                self.last_mode = s.family
+            if s.kind in _BRANCHES and self.opt.on("branch.predict"):
+                clocks = self._branch(s, nxt, pipe="UV"[j])
+                if clocks:
+                    penalty = clocks
+                    self.penalty = (clocks, f"mispredicted {s.instr.mnemonic.upper()} at line "
+                                            f"{s.instr.loc.line}")
+        self.prev_writes = prev
+        self.clock = end
+        if penalty:
+            self.redirect = end + penalty  # the decoder restarts at the resolved target
+
+    def _commit_fp(self, s: StaticInfo, start: int) -> None:
+        tc = s.tc
+        if self.opt.on("x87.latency"):
+            self.fp_free = start + max(1, tc.clocks - tc.fp_overlap)
+        if s.instr.mnemonic in ("fmul", "fmulp"):
+            self.last_fmul = start
+        if s.instr.mnemonic in ("fninit", "finit"):
+            self.top = 0
+            return
+        if s.instr.mnemonic == "fxch":
+            a, b = self.top & 7, (self.top + s.fp_reads[1]) & 7
+            self.fp_ready[a], self.fp_ready[b] = self.fp_ready[b], self.fp_ready[a]
+            return
+        self.top = (self.top - s.fp_push) & 7
+        for i in s.fp_writes:
+            self.fp_ready[(self.top + i) & 7] = start + tc.clocks
+        self.top = (self.top + s.fp_pop) & 7
+
+    def _branch(self, s: StaticInfo, nxt: int, pipe: str) -> int:
+        """Predict, update, and return the penalty of a mispredicted control transfer."""
+        instr = s.instr
+        program = self.program
+        target = program.instructions[nxt].address if nxt >= 0 else -1
+        taken = nxt != instr.index + 1
+        p = self.predictor
+        if s.kind in _CONDITIONAL:
+            right = p.conditional(s.last_byte, taken, target, s.kind == "jcc")
+        elif s.kind == "call":
+            right = p.unconditional(s.last_byte, target)
+            p.call(instr.next_address)
+        elif s.kind == "ret":
+            right = p.ret(s.last_byte, target) if nxt >= 0 else True
+        else:
+            right = p.unconditional(s.last_byte, target)
+        if right:
+            return 0
+        p55c = self.opt.p55c
+        if s.kind == "jcc":
+            return (4 if pipe == "U" else 5) if p55c else (3 if pipe == "U" else 4)
+        return 4 if p55c else 3
+
+

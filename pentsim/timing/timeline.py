@@ -1,0 +1,58 @@
+"""What a timing model produces: when and where each executed instruction issued, and why.
+
+One `Issue` per dynamic instruction (per Trace step). Reports read only this; they never
+look inside a model. A `Stall` is clocks an instruction waited before issuing, with the rule
+that caused it; `unpaired` says why the instruction after a lone U-pipe instruction could not
+join it in the V pipe. Reason codes are shared with the reports and documented in the README.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+from pentsim.masm.program import Instr
+
+
+@dataclass(frozen=True, slots=True)
+class Stall:
+    reason: str  # a code, e.g. "AGI", "latency", "D-cache miss"
+    clocks: int
+    detail: str  # for the reader, e.g. "AGI ESI", "RAW MM4 from line 12"
+
+
+@dataclass(slots=True)
+class Issue:
+    step: int
+    instr: Instr
+    pipe: str  # "U" or "V"
+    clock: int  # the clock it issued in
+    duration: int  # clocks its issue slot (alone or as a pair) occupies
+    partner: int | None = None  # the step it paired with
+    stalls: tuple[Stall, ...] = ()
+    unpaired: str | None = None  # why the next instruction did not pair with it
+
+    @property
+    def stall_clocks(self) -> int:
+        return sum(s.clocks for s in self.stalls)
+
+
+@dataclass
+class Timeline:
+    """The issue record of one run under one model."""
+
+    model: str
+    cpu: str
+    issues: list[Issue] = field(default_factory=list)
+    end: int = 0  # the clock after the last slot finished
+
+    @property
+    def clocks(self) -> int:
+        return self.end
+
+    def stall_totals(self) -> Counter:
+        totals: Counter = Counter()
+        for issue in self.issues:
+            for s in issue.stalls:
+                totals[s.reason] += s.clocks
+        return totals
