@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.exec.run import Run, run
+from pentsim.expect import check, expectation_path
 from pentsim.isa import f80, registers
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
@@ -170,6 +171,18 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check(args: argparse.Namespace) -> int:
+    failed = 0
+    for path in args.files:
+        diffs = check(path)
+        for line in diffs:
+            print(line)
+        failed += bool(diffs)
+        if not diffs:
+            print(f"{expectation_path(path)}: ok")
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="pentsim",
@@ -238,6 +251,15 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--list-rules", action="store_true",
                    help="list the timing rules with their sources and exit")
     c.set_defaults(handler=_report)
+
+    k = commands.add_parser(
+        "check", help="compare cycle reports with NAME.expect.toml regression expectations",
+        description="For each listing (or its NAME.expect.toml), run it as the [call] table "
+                    "says and compare each region's instructions, clocks, paired, "
+                    "pairing_pct, cpi or executions with the expected values. Prints one "
+                    "line per difference and exits 1 if there is any.")
+    k.add_argument("files", nargs="+", metavar="FILE", help="x.asm or x.expect.toml")
+    k.set_defaults(handler=_check)
     return parser
 
 
