@@ -740,7 +740,7 @@ class _Fpu:
 
 
 def _float_reader(op, fpu: _Fpu, ctx: Context) -> Callable[[], int]:
-    """An x87 source operand as an 80-bit value: ST(i), or m32/m64/m80 converted."""
+    """FLD's source as an 80-bit value: ST(i), m80 as is, m32/m64 widened (FLD's flags)."""
     if isinstance(op, Reg):
         j = op.reg.number
         return lambda: fpu.get(j)
@@ -754,6 +754,19 @@ def _float_reader(op, fpu: _Fpu, ctx: Context) -> Callable[[], int]:
         fpu.flags(flags)
         return value
     return read_real
+
+
+def _source_reader(op, fpu: _Fpu, ctx: Context) -> Callable[[], tuple[int, bool]]:
+    """An arithmetic or compare source: (80-bit value, was a denormal m32/m64).
+
+    A memory source is widened without FLD's side effects (`f80.memory_operand`): the
+    operation decides the NaN and the exceptions, as the CPU does.
+    """
+    if isinstance(op, Reg):
+        j = op.reg.number
+        return lambda: (fpu.get(j), False)
+    get, size = reader(op, ctx), op.size
+    return lambda: f80.memory_operand(get(), size)
 
 
 def _int_reader(op, ctx: Context) -> Callable[[], int]:
@@ -908,11 +921,14 @@ def _build_ftst(instr: Instr, row: Spec, ctx: Context) -> Op:
 def _build_fcom(instr: Instr, row: Spec, ctx: Context) -> Op:
     fpu, nxt, st, pops = _Fpu(instr, ctx), _next(instr), ctx.state, row.extra["pops"]
     ops = instr.operands
-    get = _float_reader(ops[-1], fpu, ctx) if ops else (lambda: fpu.get(1))
+    get = _source_reader(ops[-1], fpu, ctx) if ops else (lambda: (fpu.get(1), False))
 
     def fcom() -> int:
         fpu.check_mmx()
-        cc, flags = f80.compare(fpu.get(0), get())
+        a, (b, denormal) = fpu.get(0), get()
+        cc, flags = f80.compare(a, b)
+        if denormal:
+            flags = f80.with_source_denormal(flags, a, b)
         st.sw = (st.sw & ~_CC) | cc | flags
         for _ in range(pops):
             fpu.pop()
@@ -926,19 +942,18 @@ def _build_farith(instr: Instr, row: Spec, ctx: Context) -> Op:
     reverse, pop = row.extra["reverse"], row.extra["pop"]
     ops = instr.operands
     if len(ops) == 1:  # memory source
-        dst_j, get_other = 0, _float_reader(ops[0], fpu, ctx)
+        dst_j, get_other = 0, _source_reader(ops[0], fpu, ctx)
     else:
         a, b = ops
         dst_j = a.reg.number
-        other = b.reg.number
-
-        def get_other() -> int:
-            return fpu.get(other)
+        get_other = _source_reader(b, fpu, ctx)
 
     def farith() -> int:
         fpu.check_mmx()
-        x, y = fpu.get(dst_j), get_other()
+        x, (y, denormal) = fpu.get(dst_j), get_other()
         value, flags = fn(y, x, st.cw) if reverse else fn(x, y, st.cw)
+        if denormal:
+            flags = f80.with_source_denormal(flags, x, y)
         fpu.flags(flags)
         fpu.put(dst_j, value)
         if pop:

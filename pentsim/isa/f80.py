@@ -427,6 +427,29 @@ def from_f64(bits: int) -> tuple[int, int]:
     return _decode_ieee(bits, _F64)
 
 
+def memory_operand(bits: int, size: int) -> tuple[int, bool]:
+    """An m32/m64 source of FADD, FCOM … as the FPU sees it: (exact value, was denormal).
+
+    Unlike FLD, the widening itself raises nothing and keeps an SNaN signalling: the
+    arithmetic then picks the NaN and raises IE, and DE for a denormal source counts only
+    when neither operand is a NaN or an unsupported encoding (host-CPU oracle,
+    tests/oracle/test_interp_x87.py). `with_source_denormal` applies that rule.
+    """
+    fmt = _F32 if size == 4 else _F64
+    value, flags = _decode_ieee(bits, fmt)
+    if flags & IE:
+        value &= ~QUIET_BIT  # _decode_ieee quiets an SNaN, as FLD does: undo that
+    return value, bool(flags & DE)
+
+
+def with_source_denormal(flags: int, a: int, b: int) -> int:
+    """`flags` of an op on a and b, plus DE for a denormal memory source (see above)."""
+    x, y = _decode(a), _decode(b)
+    if x.kind in _NANS or y.kind in _NANS or _Kind.INVALID in (x.kind, y.kind):
+        return flags
+    return flags | DE if not flags & (IE | ZE) else flags
+
+
 def to_f32(a: int, cw: int) -> tuple[int, int]:
     """FST/FSTP m32: round to single under RC (PC does not apply); returns the bit pattern."""
     return _to_ieee(a, cw, _F32)

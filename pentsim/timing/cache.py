@@ -7,7 +7,7 @@ write-allocate: a write miss does not bring the line in ([A00 §7]).
 
 from __future__ import annotations
 
-LINE = 32
+LINE = 32  # bytes; `address >> 5` below is the line number
 
 
 class Cache:
@@ -22,19 +22,23 @@ class Cache:
 
     def read(self, address: int, size: int) -> int:
         """Touch the lines of a read; return how many missed (and are now filled)."""
-        missed = 0
-        for line in self.lines_of(address, size):
-            if not self._touch(line, allocate=True):
-                missed += 1
-        return missed
+        line = address >> 5
+        if (address + size - 1) >> 5 == line:  # the usual case: one line
+            return 0 if self._touch(line, True) else 1
+        return sum(0 if self._touch(n, True) else 1 for n in self.lines_of(address, size))
 
     def write(self, address: int, size: int) -> int:
         """A write: hits update LRU; misses are returned and not allocated."""
-        return sum(0 if self._touch(line, allocate=False) else 1
-                   for line in self.lines_of(address, size))
+        line = address >> 5
+        if (address + size - 1) >> 5 == line:
+            return 0 if self._touch(line, False) else 1
+        return sum(0 if self._touch(n, False) else 1 for n in self.lines_of(address, size))
 
     def _touch(self, line: int, allocate: bool) -> bool:
         ways = self.lines[line % self.sets]
+        if ways and ways[-1] == line:  # already the most recently used
+            self.hits += 1
+            return True
         if line in ways:
             ways.remove(line)
             ways.append(line)

@@ -21,9 +21,9 @@ from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
 from pentsim.timing.branch import P5Predictor, PmmxPredictor
 from pentsim.timing.cache import Cache
-from pentsim.timing.options import Options
+from pentsim.timing.options import RULES, Options
 from pentsim.timing.static import StaticInfo, static_table
-from pentsim.timing.timeline import Issue, Stall, Timeline
+from pentsim.timing.timeline import Stall, Timeline
 
 # Imperfect pairing: clocks of a pair by U class x V class (0 reg-only/MOV, 1 RM, 2 RMW).
 PAIR_MATRIX = ((1, 2, 3), (2, 2, 3), (3, 4, 5))  # [A00 §10.2 rule 4]
@@ -58,11 +58,20 @@ class P55CModel:
         if not self.opt.p55c and any(i.mnemonic in MMX for i in program.instructions):
             raise PentsimError("the P54C has no MMX instructions; use --cpu p55c")
         self.info = static_table(program, self.opt)
-        p55c = self.opt.p55c
+        p55c = self.p55c = self.opt.p55c
+        self.fifo = 4 if p55c else 2  # decoded instructions waiting for issue [A00 §12]
         size, ways = (16384, 4) if p55c else (8192, 2)
         self.dcache, self.icache = Cache(size, ways), Cache(size, ways)
         self.predictor = PmmxPredictor() if p55c else P5Predictor()
         self.seen: set[int] = set()  # static instructions executed before (P54C first-time)
+        self.on = {name: self.opt.on(name) for name in RULES}  # looked up per step
+        self.decode_costs = [self._decode_cost(s) for s in self.info]
+        self.cost = [self._clocks(s) for s in self.info]  # clocks of each, issued alone
+        self.pair_cache: dict[tuple[int, int], str | None] = {}
+        self.duration_cache: dict[tuple[int, int], int] = {}
+        # registers each instruction writes -> whether as a stack op (no AGI on ESP after it)
+        self.written = [{reg: s.stack_writer and reg == "esp" for reg in s.writes}
+                        for s in self.info]
 
     # ---- the run ----------------------------------------------------------------------
     def run(self, trace: Trace) -> Timeline:
@@ -70,28 +79,47 @@ class P55CModel:
         timeline = Timeline(self.name, self.opt.cpu)
         self._reset_run()
         n, k = len(steps), 0
+        cache, p55c = self.pair_cache, self.opt.p55c
+        append = timeline.records.append
         while k < n:
-            u = info[steps[k][0]]
-            v = info[steps[k + 1][0]] if k + 1 < n else None
-            why_not = self._pair_reason(u, v, steps, k) if v is not None else "end of trace"
-            members = [k] if why_not else [k, k + 1]
+            ui = steps[k][0]
+            if k + 1 < n:
+                key = (ui, steps[k + 1][0])
+                if key in cache:
+                    why_not = cache[key]
+                else:
+                    why_not = self._pair_reason(info[ui], info[key[1]])
+                    if p55c or ui in self.seen:  # the P54C first-time rule changes later
+                        cache[key] = why_not
+            else:
+                why_not = "end of trace"
+            if why_not:
+                members = [k]
+                issue_clock, stalls = self._start(members, steps)
+                duration = self.cost[ui]
+                self._commit(members, steps, issue_clock, duration)
+                append((k, info[ui].instr, "U", issue_clock, duration, None,
+                        tuple(stalls[0]) if stalls[0] else (),
+                        None if why_not == "end of trace" else why_not))
+                k += 1
+                continue
+            members = [k, k + 1]
             issue_clock, stalls = self._start(members, steps)
             duration = self._duration(members, steps)
             self._commit(members, steps, issue_clock, duration)
-            for j, member in enumerate(members):
-                timeline.issues.append(Issue(
-                    member, info[steps[member][0]].instr, "UV"[j], issue_clock,
-                    duration, members[1 - j] if len(members) == 2 else None,
-                    tuple(stalls[j]), why_not if j == 0 and why_not != "end of trace" else None))
-            k += len(members)
+            append((k, info[ui].instr, "U", issue_clock, duration, k + 1,
+                    tuple(stalls[0]) if stalls[0] else (), None))
+            append((k + 1, info[key[1]].instr, "V", issue_clock, duration, k,
+                    tuple(stalls[1]) if stalls[1] else (), None))
+            k += 2
         timeline.end = self.clock
         return timeline
 
     def _reset_run(self) -> None:
         self.clock = 0  # earliest start of the next slot
-        self.ready: dict[str, int] = {}  # register -> clock its value is ready
-        self.writer: dict[str, int] = {}  # register -> line of its last writer
-        self.writer_kind: dict[str, str | None] = {}  # register -> MMX unit of its writer
+        # register -> (clock its value is ready, line of its writer, MMX unit of its writer)
+        self.ready: dict[str, tuple[int, int, str | None]] = {}
+        self.max_ready = 0  # the latest of those (a fast path: nothing can be waiting)
         self.penalty: tuple[int, str] | None = None  # a mispredict the next slot pays for
         self.prev_writes: dict[str, bool] = {}  # regs the previous slot wrote -> stack-kind
         self.fp_ready = [0] * 8  # x87 physical register -> ready clock
@@ -103,15 +131,18 @@ class P55CModel:
         self.write_buffers = [0] * (4 if self.opt.p55c else 2)
         self.dec_clock = 0  # the decoder's current clock
         self.dec_used = 0  # instructions decoded in it
-        self.decoded: dict[int, int] = {}  # step -> clock it is decoded
-        self.decode_cause: dict[int, str] = {}  # step -> why its decode was late
-        self.issued: dict[int, int] = {}  # step -> issue clock (for FIFO room)
+        self.issued: list[int] = []  # issue clock per step (for FIFO room)
+        self.fetched_line = -1  # the code line the last instruction was fetched from
         self.redirect = 0  # the decoder may not start before this (after a mispredict)
 
     # ---- pairing ------------------------------------------------------------------------
-    def _pair_reason(self, u: StaticInfo, v: StaticInfo, steps, k: int) -> str | None:
-        """None when u (in U) and v (in V) pair; otherwise why not, for the report."""
-        on, p55c = self.opt.on, self.opt.p55c
+    def _pair_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
+        """None when u (in U) and v (in V) pair; otherwise why not, for the report.
+
+        Depends only on the two static instructions (and, on the P54C, on whether u ran
+        before), so the run loop caches it per pair of instructions.
+        """
+        on, p55c = self.on.__getitem__, self.opt.p55c
         if u.kind in _BRANCHES:
             return "a branch issued in U runs alone"
         if u.family == "x87" or v.family == "x87":
@@ -169,7 +200,7 @@ class P55CModel:
         return None
 
     def _fp_pair_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
-        if v.instr.mnemonic == "fxch" and self.opt.on("x87.fxch") and \
+        if v.instr.mnemonic == "fxch" and self.on["x87.fxch"] and \
                 u.instr.mnemonic in _FXCH_PARTNERS:
             return None
         return "x87 instructions pair only as FLD/FADD/FMUL/… + FXCH"
@@ -177,63 +208,73 @@ class P55CModel:
     # ---- when a slot can start --------------------------------------------------------
     def _start(self, members: list[int], steps) -> tuple[int, list[list[Stall]]]:
         """The issue clock of the slot, and the stalls that delayed each member."""
-        on = self.opt.on
-        stalls: list[list[Stall]] = [[] for _ in members]
+        on = self.on
+        stalls: list[list[Stall]] = [[], []]
         start = self.clock
         if self.penalty is not None:
             clocks, detail = self.penalty
             stalls[0].append(Stall("mispredict", clocks, detail))
             start += clocks
             self.penalty = None
-        # decode (prefixes, long instructions, FIFO) and code-cache misses
-        for j, member in enumerate(members):
-            ready = self._decode(member, steps)
+        info = self.info
+        j = 0
+        for member in members:  # decode (prefixes, length, FIFO) and code-cache misses
+            ready, cause = self._decode(member, steps)
             if ready > start:
-                cause = self.decode_cause.pop(member, "decode")
                 stalls[j].append(Stall(cause, ready - start, _DECODE_DETAIL[cause]))
                 start = ready
-        for j, member in enumerate(members):
-            s = self.info[steps[member][0]]
-            start = self._operand_waits(s, start, stalls[j])
-            if s.family == "x87":
-                start = self._fpu_waits(s, start, stalls[j])
-            if on("transition.mmx_fp"):
-                extra = self._transition(s)
-                if extra:
-                    stalls[j].append(Stall("transition", extra, "first x87 after EMMS"
-                                           if s.family == "x87" else "first MMX after x87"))
-                    start += extra
-        # AGI: one clock for the whole slot (lockstep)
-        if on("agi"):
-            for j, member in enumerate(members):
-                s = self.info[steps[member][0]]
-                agi = self._agi(s)
-                if agi:
-                    stalls[j].append(Stall("AGI", 1, f"AGI {agi.upper()}"))
+            j += 1
+        j = 0
+        agi = on["agi"] and self.prev_writes
+        for member in members:
+            s = info[steps[member][0]]
+            if s.reads and self.max_ready + 1 > start:
+                start = self._operand_waits(s, start, stalls[j])
+            if s.family != "int":
+                start = self._unit_waits(s, start, stalls[j])
+            if agi and s.address_regs:
+                reg = self._agi(s)
+                if reg:  # one clock for the whole slot (lockstep)
+                    stalls[j].append(Stall("AGI", 1, f"AGI {reg.upper()}"))
                     start += 1
-                    break
-        start = self._memory_waits(members, steps, start, stalls)
+                    agi = False
+            j += 1
+        if steps[members[0]][1] or (len(members) == 2 and steps[members[1]][1]):
+            start = self._memory_waits(members, steps, start, stalls)
         return start, stalls
+
+    def _unit_waits(self, s: StaticInfo, start: int, stalls: list[Stall]) -> int:
+        """The x87 unit, and the MMX <-> x87 transition costs."""
+        if s.family == "x87":
+            start = self._fpu_waits(s, start, stalls)
+        if self.on["transition.mmx_fp"]:
+            extra = self._transition(s)
+            if extra:
+                stalls.append(Stall("transition", extra, "first x87 after EMMS"
+                                    if s.family == "x87" else "first MMX after x87"))
+                start += extra
+        return start
 
     def _operand_waits(self, s: StaticInfo, start: int, stalls: list[Stall]) -> int:
         """Results not yet ready: MMX multiply latency and the store-early rule."""
-        on = self.opt.on
+        on = self.on.__getitem__
+        table = self.ready
         for reg in s.reads:
-            ready = self.ready.get(reg, 0)
+            if reg not in table:
+                continue
+            ready, line, unit = table[reg]
             if s.store_source == reg and on("store.early"):
                 ready += 1
             if ready > start:
-                mul = self.writer_kind.get(reg) == "multiplier"
-                if mul and not on("mmx.multiply_latency"):
+                if unit == "multiplier" and not on("mmx.multiply_latency"):
                     continue
                 code = "store data not ready" if s.store_source == reg else "latency"
-                stalls.append(Stall(code, ready - start,
-                                    f"RAW {reg.upper()} from line {self.writer.get(reg, '?')}"))
+                stalls.append(Stall(code, ready - start, f"RAW {reg.upper()} from line {line}"))
                 start = ready
         return start
 
     def _fpu_waits(self, s: StaticInfo, start: int, stalls: list[Stall]) -> int:
-        if not self.opt.on("x87.latency"):
+        if not self.on["x87.latency"]:
             return start
         if self.fp_free > start:
             stalls.append(Stall("FPU busy", self.fp_free - start, "x87 unit busy"))
@@ -244,7 +285,7 @@ class P55CModel:
             start = self.last_fmul + 2
         for i in s.fp_reads:
             ready = self.fp_ready[(self.top + i) & 7]
-            if s.tc.store_early and i == 0 and self.opt.on("store.early"):
+            if s.tc.store_early and i == 0 and self.on["store.early"]:
                 ready += 1
             if ready > start:
                 code = "store data not ready" if s.tc.store_early else "latency"
@@ -260,7 +301,7 @@ class P55CModel:
         return 0
 
     def _agi(self, s: StaticInfo) -> str | None:
-        for reg in sorted(s.address_regs):
+        for reg in s.address_order:
             stack_writer = self.prev_writes.get(reg)
             if stack_writer is None:
                 continue
@@ -271,7 +312,7 @@ class P55CModel:
 
     def _memory_waits(self, members: list[int], steps, start: int,
                       stalls: list[list[Stall]]) -> int:
-        on = self.opt.on
+        on = self.on.__getitem__
         for j, member in enumerate(members):
             for address, size, write in steps[member][1]:
                 if on("misaligned") and not _aligned(address, size):
@@ -293,7 +334,7 @@ class P55CModel:
         return start
 
     def _write_buffer(self, start: int, stalls: list[Stall]) -> int:
-        if not self.opt.on("write_buffers"):
+        if not self.on["write_buffers"]:
             return start
         buffers = self.write_buffers
         i = min(range(len(buffers)), key=buffers.__getitem__)
@@ -305,40 +346,43 @@ class P55CModel:
         return start
 
     # ---- decode -----------------------------------------------------------------------
-    def _decode(self, member: int, steps) -> int:
-        """The clock by which `member` is decoded (in order; computed once per step)."""
-        if member in self.decoded:
-            return self.decoded[member]
-        s = self.info[steps[member][0]]
-        on, p55c = self.opt.on, self.opt.p55c
-        clock = max(self.dec_clock, self.redirect)
-        if clock > self.dec_clock:
-            self.dec_used = 0
-        fifo = 4 if p55c else 2
-        if on("decode.fifo") and member - fifo in self.issued:
+    def _decode(self, member: int, steps) -> tuple[int, str]:
+        """The clock by which `member` is decoded, and what made it late (called in order)."""
+        index = steps[member][0]
+        s = self.info[index]
+        on = self.on
+        cause = "decode"
+        clock = self.dec_clock
+        if self.redirect > clock:
+            clock, self.dec_used = self.redirect, 0
+        fifo = self.fifo
+        if on["decode.fifo"] and member >= fifo:
             room = self.issued[member - fifo]
             if room > clock:
                 clock, self.dec_used = room, 0
-        if on("cache.code"):
-            misses = self.icache.read(s.instr.address, s.length)
-            if misses:
-                clock, self.dec_used = clock + misses * self.opt.miss_clocks, 0
-                self.decode_cause[member] = "I-cache miss"
-        extra, alone = self._decode_cost(s) if on("decode.prefix") or on("decode.long") \
-            else (0, False)
-        if extra and member not in self.decode_cause:
-            self.decode_cause[member] = "prefix decode"
+        if on["cache.code"]:
+            address = s.instr.address
+            last = (address + s.length - 1) >> 5
+            if last != self.fetched_line or address >> 5 != last:
+                misses = self.icache.read(address, s.length)
+                self.fetched_line = last
+                if misses:
+                    clock, self.dec_used = clock + misses * self.opt.miss_clocks, 0
+                    cause = "I-cache miss"
+        extra, alone = self.decode_costs[index]
+        if extra and cause == "decode":
+            cause = "prefix decode"
         if alone or self.dec_used >= 2:
             if self.dec_used:
                 clock += 1
             self.dec_used = 0
         clock += extra
-        self.decoded[member] = clock
         self.dec_clock = clock
         self.dec_used = 2 if alone else self.dec_used + 1
-        return clock
+        return clock, cause
 
     def _decode_cost(self, s: StaticInfo) -> tuple[int, bool]:
+        """Extra decode clocks and whether it decodes alone: fixed per instruction."""
         on = self.opt.on
         extra, alone = 0, False
         if on("decode.prefix"):
@@ -358,24 +402,25 @@ class P55CModel:
 
     # ---- how long a slot lasts --------------------------------------------------------
     def _duration(self, members: list[int], steps) -> int:
-        infos = [self.info[steps[m][0]] for m in members]
-        clocks = [self._clocks(s) for s in infos]
-        if len(infos) == 1:
-            return clocks[0]
-        u, v = infos
+        """Clocks of a pair: the slower half, the imperfect-pairing matrix, FXCH's rule."""
+        ui, vi = steps[members[0]][0], steps[members[1]][0]
+        u, v = self.info[ui], self.info[vi]
         if v.instr.mnemonic == "fxch":
             after = steps[members[1] + 1][0] if members[1] + 1 < len(steps) else None
             imperfect = after is None or self.info[after].family != "x87"
-            return clocks[0] + (1 if imperfect and self.opt.on("x87.fxch") else 0)
-        if self.opt.on("imperfect.rm_rmw"):
-            matrix = PAIR_MATRIX[_MEM_CLASS[u.tc.mem]][_MEM_CLASS[v.tc.mem]]
-            return max(matrix, *clocks)
-        return max(clocks)
+            return self.cost[ui] + (1 if imperfect and self.on["x87.fxch"] else 0)
+        key = (ui, vi)
+        if key not in self.duration_cache:
+            longer = max(self.cost[ui], self.cost[vi])
+            if self.on["imperfect.rm_rmw"]:
+                longer = max(longer, PAIR_MATRIX[_MEM_CLASS[u.tc.mem]][_MEM_CLASS[v.tc.mem]])
+            self.duration_cache[key] = longer
+        return self.duration_cache[key]
 
     def _clocks(self, s: StaticInfo) -> int:
-        if s.family == "x87" and self.opt.on("x87.latency"):
+        if s.family == "x87" and self.on["x87.latency"]:
             return max(1, s.tc.clocks - s.tc.int_overlap)
-        if s.instr.mnemonic == "fxch" and not self.opt.on("x87.fxch"):
+        if s.instr.mnemonic == "fxch" and not self.on["x87.fxch"]:
             return 0
         return s.tc.clocks
 
@@ -384,28 +429,33 @@ class P55CModel:
         end = start + duration
         prev: dict[str, bool] = {}
         penalty = 0
+        p54c = not self.p55c
         for j, member in enumerate(members):
             index, _, nxt = steps[member]
             s = self.info[index]
-            self.issued[member] = start
-            self.seen.add(index)
-            ready = start + s.tc.result_latency if s.tc.unit == "multiplier" else end
-            for reg in s.writes:
-                self.ready[reg] = ready
-                self.writer[reg] = s.instr.loc.line
-                self.writer_kind[reg] = s.tc.unit
-                prev[reg] = s.stack_writer and reg == "esp"
+            self.issued.append(start)
+            if p54c:
+                self.seen.add(index)
+            if s.writes:
+                ready = start + s.tc.result_latency if s.tc.unit == "multiplier" else end
+                if ready > self.max_ready:
+                    self.max_ready = ready
+                entry = (ready, s.instr.loc.line, s.tc.unit)
+                for reg in s.writes:
+                    self.ready[reg] = entry
+                prev = {**prev, **self.written[index]} if prev else self.written[index]
+            if s.family == "int":
+                if s.kind in _BRANCHES and self.on["branch.predict"]:
+                    clocks = self._branch(s, nxt, pipe="UV"[j])
+                    if clocks:
+                        penalty = clocks
+                        self.penalty = (clocks, f"mispredicted {s.instr.mnemonic.upper()} at "
+                                                f"line {s.instr.loc.line}")
+                continue
             if s.family == "x87":
                 self._commit_fp(s, start)
-            if s.family in ("mmx", "x87"):
-                self.after_emms = s.instr.mnemonic == "emms"
-                self.last_mode = s.family
-            if s.kind in _BRANCHES and self.opt.on("branch.predict"):
-                clocks = self._branch(s, nxt, pipe="UV"[j])
-                if clocks:
-                    penalty = clocks
-                    self.penalty = (clocks, f"mispredicted {s.instr.mnemonic.upper()} at line "
-                                            f"{s.instr.loc.line}")
+            self.after_emms = s.instr.mnemonic == "emms"
+            self.last_mode = s.family
         self.prev_writes = prev
         self.clock = end
         if penalty:
@@ -413,7 +463,7 @@ class P55CModel:
 
     def _commit_fp(self, s: StaticInfo, start: int) -> None:
         tc = s.tc
-        if self.opt.on("x87.latency"):
+        if self.on["x87.latency"]:
             self.fp_free = start + max(1, tc.clocks - tc.fp_overlap)
         if s.instr.mnemonic in ("fmul", "fmulp"):
             self.last_fmul = start

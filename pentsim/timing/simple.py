@@ -11,7 +11,7 @@ from pentsim.exec.machine import Trace
 from pentsim.masm.program import Program
 from pentsim.timing.options import RULES, Options
 from pentsim.timing.p55c import P55CModel
-from pentsim.timing.timeline import Issue, Timeline
+from pentsim.timing.timeline import Timeline
 
 PAIRING_RULES = frozenset(r for r in RULES if r.startswith(("pair.", "mmx.units", "mmx.external",
                                                             "x87.fxch")))
@@ -27,8 +27,8 @@ class CountModel:
     def run(self, trace: Trace) -> Timeline:
         timeline = Timeline(self.name, self.opt.cpu)
         instrs = self.program.instructions
-        timeline.issues = [Issue(k, instrs[index], "U", k, 1)
-                           for k, (index, _, _) in enumerate(trace.steps)]
+        timeline.records = [(k, instrs[index], "U", k, 1, None, (), None)
+                            for k, (index, _, _) in enumerate(trace.steps)]
         timeline.end = len(trace.steps)
         return timeline
 

@@ -34,6 +34,7 @@ class StaticInfo:
     reads: frozenset[str]
     writes: frozenset[str]
     address_regs: frozenset[str]  # base/index, plus ESP for implicit stack users
+    address_order: tuple[str, ...]  # the same, sorted (reports name the first)
     flags_read: int
     flags_written: int
     stack_op: bool  # PUSH/POP/CALL/RET: implicit ESP, predicted by the hardware
@@ -124,7 +125,8 @@ def static_info(instr: Instr, options: Options) -> StaticInfo:
     push, pop, fp_reads, fp_writes = _x87_stack(instr)
     return StaticInfo(
         instr=instr, tc=tc, family=FAMILY[instr.mnemonic], kind=row.kind, reads=fx.reads,
-        writes=fx.writes, address_regs=frozenset(address), flags_read=fx.flags_read,
+        writes=fx.writes, address_regs=frozenset(address), address_order=tuple(sorted(address)),
+        flags_read=fx.flags_read,
         flags_written=fx.flags_written, stack_op=stack,
         stack_writer=stack and not (row.kind == "ret" and instr.operands),
         op66=op66, seg_prefixes=seg, other_prefixes=other, has_0f=has_0f,

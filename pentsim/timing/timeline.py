@@ -39,12 +39,24 @@ class Issue:
 
 @dataclass
 class Timeline:
-    """The issue record of one run under one model."""
+    """The issue record of one run under one model.
+
+    Models append plain tuples to `records` (step, instr, pipe, clock, duration, partner,
+    stalls, unpaired), which is several times cheaper than building an object per step;
+    `issues` turns them into `Issue` objects once, when a report first asks.
+    """
 
     model: str
     cpu: str
-    issues: list[Issue] = field(default_factory=list)
+    records: list[tuple] = field(default_factory=list)
     end: int = 0  # the clock after the last slot finished
+    _issues: list[Issue] | None = field(default=None, repr=False)
+
+    @property
+    def issues(self) -> list[Issue]:
+        if self._issues is None or len(self._issues) != len(self.records):
+            self._issues = [Issue(*r) for r in self.records]
+        return self._issues
 
     @property
     def clocks(self) -> int:

@@ -1,0 +1,180 @@
+"""What a render shows: texture, size, view, perspective and Z-buffer, as per-span inputs.
+
+A `Scene` is the one description that the asm harness, the exact twin and the float ideal
+all read. It turns the view into what each pass call gets (`spans`: per scanline piece the
+10.22 `u_init, v_init, du, dv[, ddu, ddv]` and the 16.16 `z_start, dz`) and into the exact
+per-pixel coordinates and depths the ideal uses (`exact_uv`, `exact_z`).
+
+The view: texel coordinates u = uc + s (X cos a - Y sin a) / w, v = vc + s (X sin a +
+Y cos a) / w with X = x - W/2, Y = y - H/2 (pixel centres at integers), s = `span_texels`
+/ W. Without perspective w = 1 and the mapping is affine, so the asm's linear stepping is
+exact up to the 10.22 rounding of u_init and du. With perspective the plane recedes along
+x, w = 1 + alpha (x / W - 1/2), and each span gets the article's quadratic approximation:
+the parabola through the exact u at the span's first, middle and last pixel, written as
+Table 1's (u, du, ddu) (U_p = u + p du + p(p-1)/2 ddu).
+
+Spans: a pass handles at most 1024 pixels (turbulenceBuf), a perspective pass at most 256
+(perspective_setup.asm's uv_out); longer scanlines are cut into spans that restart from
+the exact coordinates, the article's "sub-divide each long scanline into shorter
+segments".
+
+Z-buffer scenes draw the texture plane z = 1000 + 400 X / W (16.16) over a screen that
+holds a flat background colour and a Z-buffer that holds a second plane,
+1000 - 400 X / W + 300 Y / H, so the texture shows on one side of a diagonal.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from pentsim.kernels.tables import FORMATS, pack_rgb
+
+TEXTURES = ("noise", "fbm", "wood", "marble")
+VARIANTS = ("linear", "sqrt")
+UV_ONE = 1 << 22  # 10.22
+Z_ONE = 1 << 16  # 16.16
+MAX_SPAN = 1024
+MAX_PERSPECTIVE_SPAN = 256
+MAX_SIZE = 4096
+BACKGROUND = (0x20, 0x30, 0x58)  # 8-bit RGB of the Z-buffer scenes' background
+Z_CENTRE, Z_SLOPE, ZBUF_SLOPE_X, ZBUF_SLOPE_Y = 1000.0, 400.0, -400.0, 300.0
+
+
+@dataclass(frozen=True)
+class Span:
+    """One pass call: pixels x0 .. x0+n-1 of row y, and the pass's fixed-point inputs."""
+
+    y: int
+    x0: int
+    n: int
+    u: int  # 10.22 of pixel x0, as an unsigned 32-bit value
+    v: int
+    du: int
+    dv: int
+    ddu: int  # 0 without perspective
+    ddv: int
+    z_start: int  # 16.16, unsigned 32-bit
+    dz: int
+
+    def args(self, perspective: bool) -> list[int]:
+        """The pass's coordinate arguments: u, v, du, dv (then ddu, ddv in perspective)."""
+        base = [self.u, self.v, self.du, self.dv]
+        return base + [self.ddu, self.ddv] if perspective else base
+
+
+@dataclass(frozen=True)
+class Scene:
+    texture: str
+    width: int
+    height: int
+    octaves: int = 3
+    fmt: str = "565"
+    variant: str = "sqrt"  # wood only
+    perspective: bool = False
+    zbuffer: bool = False
+    centre: tuple[float, float] = (0.0, 0.0)
+    span_texels: float = 4.0  # texels across the width
+    angle: float = 0.0  # radians
+    alpha: float = 0.8  # perspective: depth grows from 1 - alpha/2 to 1 + alpha/2 across
+
+    def __post_init__(self) -> None:
+        if self.texture not in TEXTURES:
+            raise ValueError(f"texture {self.texture!r}: expected one of {', '.join(TEXTURES)}")
+        if self.fmt not in FORMATS:
+            raise ValueError(f"format {self.fmt!r}: expected one of {', '.join(FORMATS)}")
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant {self.variant!r}: expected one of {', '.join(VARIANTS)}")
+        if not (1 <= self.width <= MAX_SIZE and 1 <= self.height <= MAX_SIZE):
+            raise ValueError(f"size {self.width}x{self.height}: each side must be 1..{MAX_SIZE}")
+        if self.octaves < 1:
+            raise ValueError(f"octaves {self.octaves}: at least 1")
+
+    @property
+    def pass_octaves(self) -> int:
+        """`noise` is one octave of turbulence whatever `octaves` says."""
+        return 1 if self.texture == "noise" else self.octaves
+
+    @property
+    def scale(self) -> float:
+        return self.span_texels / self.width
+
+    # ---- exact geometry -----------------------------------------------------------------
+    def _depth(self, x) -> np.ndarray:
+        if not self.perspective:
+            return np.ones_like(np.asarray(x, dtype=np.float64))
+        return 1.0 + self.alpha * (np.asarray(x, dtype=np.float64) / self.width - 0.5)
+
+    def uv_at(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """Exact texel coordinates at pixel positions (floats, broadcast)."""
+        big_x = np.asarray(x, dtype=np.float64) - self.width / 2
+        big_y = np.asarray(y, dtype=np.float64) - self.height / 2
+        c, s, w = np.cos(self.angle), np.sin(self.angle), self._depth(x)
+        u = self.centre[0] + self.scale * (big_x * c - big_y * s) / w
+        v = self.centre[1] + self.scale * (big_x * s + big_y * c) / w
+        return u, v
+
+    def exact_uv(self) -> tuple[np.ndarray, np.ndarray]:
+        y, x = np.mgrid[0:self.height, 0:self.width]
+        return self.uv_at(x, y)
+
+    def z_at(self, x, y) -> np.ndarray:
+        """Depth of the texture plane (16.16 units; it does not vary with y)."""
+        big_x, _ = np.broadcast_arrays(np.asarray(x, dtype=np.float64) - self.width / 2, y)
+        return Z_CENTRE + Z_SLOPE * big_x / self.width
+
+    def exact_z(self) -> np.ndarray:
+        y, x = np.mgrid[0:self.height, 0:self.width]
+        return self.z_at(x, y)
+
+    # ---- what the passes get --------------------------------------------------------------
+    @property
+    def max_span(self) -> int:
+        return MAX_PERSPECTIVE_SPAN if self.perspective else MAX_SPAN
+
+    def row_spans(self, y: int) -> list[Span]:
+        return [self._span(y, x0, min(self.max_span, self.width - x0))
+                for x0 in range(0, self.width, self.max_span)]
+
+    def spans(self) -> Iterator[Span]:
+        for y in range(self.height):
+            yield from self.row_spans(y)
+
+    def _span(self, y: int, x0: int, n: int) -> Span:
+        u, du, ddu = self._steps(0, x0, n, y)
+        v, dv, ddv = self._steps(1, x0, n, y)
+        z0 = float(self.z_at(x0, y))
+        dz = Z_SLOPE / self.width
+        return Span(y, x0, n, u, v, du, dv, ddu, ddv, _fixed(z0, Z_ONE), _fixed(dz, Z_ONE))
+
+    def _steps(self, axis: int, x0: int, n: int, y: int) -> tuple[int, int, int]:
+        """(value, step, step of the step) of one coordinate along the span, 10.22."""
+        if not self.perspective:
+            a, b = (self.uv_at(np.array([x0, x0 + 1]), y))[axis]
+            return _fixed(a, UV_ONE), _fixed(b - a, UV_ONE), 0
+        last = max(n - 1, 1)
+        p = np.array([0.0, last / 2, last])
+        f = self.uv_at(x0 + p, y)[axis]
+        c2, c1, c0 = np.polyfit(p, f, 2)  # f(p) = c0 + c1 p + c2 p^2 through the 3 points
+        ddu = 2 * c2
+        return _fixed(c0, UV_ONE), _fixed(c1 + c2, UV_ONE), _fixed(ddu, UV_ONE)
+
+    # ---- what the screen and Z-buffer hold before the render ---------------------------
+    def background(self) -> np.ndarray:
+        r, g, b = BACKGROUND
+        colour = pack_rgb(r & 0xF8, g & (0xFC if self.fmt == "565" else 0xF8), b & 0xF8,
+                          self.fmt)
+        return np.full((self.height, self.width), colour, dtype=np.uint16)
+
+    def initial_zbuf(self) -> np.ndarray:
+        y, x = np.mgrid[0:self.height, 0:self.width]
+        z = (Z_CENTRE + ZBUF_SLOPE_X * (x - self.width / 2) / self.width
+             + ZBUF_SLOPE_Y * (y - self.height / 2) / self.height)
+        return np.floor(z).astype(np.int16)
+
+
+def _fixed(x: float, one: int) -> int:
+    """A real as fixed point with `one` = 1.0, rounded, as an unsigned 32-bit value."""
+    return int(np.rint(float(x) * one)) & 0xFFFFFFFF
