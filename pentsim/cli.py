@@ -19,7 +19,7 @@ from pentsim.expect import check, expectation_path
 from pentsim.isa import f80, registers
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
-from pentsim.masm.listing import listing, to_json, to_source
+from pentsim.masm.listing import includers, listing, to_json, to_source
 from pentsim.report.data import summaries
 from pentsim.report.schema import report_json
 from pentsim.report.text import summary_text, table_text, timeline_text
@@ -30,13 +30,21 @@ EXIT_USER_ERROR = 2
 
 def _parse(args: argparse.Namespace) -> int:
     for path in args.files:
+        fragment = None
+        if path.lower().endswith(".inc"):  # a fragment: show it inside a file that uses it
+            users = includers(path)
+            if not users:
+                raise PentsimError(f"{path} is a fragment (.inc) and no .asm file beside it "
+                                   "INCLUDEs it", "write a wrapper that declares what it uses "
+                                   "and INCLUDEs it, then parse the wrapper")
+            fragment, path = path, str(users[0])
         program = assemble(path)
         if args.json:
             print(json.dumps(to_json(program), indent=2))
         elif args.source:
             sys.stdout.write(to_source(program))
         else:
-            sys.stdout.write(listing(program))
+            sys.stdout.write(listing(program, only=fragment))
     return 0
 
 

@@ -8,32 +8,67 @@ that assembles to the same bytes; the round-trip test relies on it.
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 from pentsim.masm.program import Program, masm_number
 
 
-def listing(program: Program) -> str:
-    """The annotated listing: one line per data item and instruction, in address order."""
+def listing(program: Program, only: str | None = None) -> str:
+    """The annotated listing: one line per data item and instruction, in address order.
+
+    With `only` (a file path), just the lines that came from that file: how a fragment such
+    as a Z-buffer section looks inside the program that INCLUDEs it.
+    """
     rows: list[tuple[int, int, str]] = []  # (address, order, text)
-    for seg in program.segments:
-        kind = "code" if seg.is_code else "data"
-        rows.append((seg.base, 0, f"; segment {seg.name} ({kind}) at {seg.base:08X}, "
-                                  f"{len(seg.data)} bytes"))
-    labels = {s.value: s.name for s in program.symbols.values() if s.kind == "code"}
+    mine = (lambda loc: Path(loc.path).resolve() == Path(only).resolve()) if only else \
+        (lambda loc: True)
+    if only is None:
+        for seg in program.segments:
+            kind = "code" if seg.is_code else "data"
+            rows.append((seg.base, 0, f"; segment {seg.name} ({kind}) at {seg.base:08X}, "
+                                      f"{len(seg.data)} bytes"))
+    labels = {s.value: s.name for s in program.symbols.values()
+              if s.kind == "code" and s.loc is not None and mine(s.loc)}
     for d in program.data_items:
+        if not mine(d.loc):
+            continue
         shown = d.data[:8].hex(" ") + (" …" if len(d.data) > 8 else "")
         name = d.name or ""
         rows.append((d.address, 1, f"{d.address:08X}  {shown:<26} {len(d.data):>5}  "
                                    f"{name} {d.kind.upper()}   ; {_where(d.loc)}"))
     for i in program.instructions:
+        if not mine(i.loc):
+            continue
         if i.address in labels:
             rows.append((i.address, 1, f"{'':8}  {'':26} {'':5}  {labels[i.address]}:"))
         rows.append((i.address, 2, f"{i.address:08X}  {i.encoding.hex(' '):<26} "
                                    f"{i.length:>5}    {i.text:<40} ; {_where(i.loc)}  "
                                    f"{i.loc.text.strip()}"))
     rows.sort(key=lambda r: (r[0], r[1]))
-    header = f"; {program.path}: {len(program.instructions)} instructions, " \
-             f"{sum(len(s.data) for s in program.segments)} bytes"
+    if only is None:
+        header = f"; {program.path}: {len(program.instructions)} instructions, " \
+                 f"{sum(len(s.data) for s in program.segments)} bytes"
+    else:
+        header = f"; {only}: a fragment, laid out as {program.path} INCLUDEs it"
     return "\n".join([header] + [r[2] for r in rows]) + "\n"
+
+
+def includers(fragment: str | Path) -> list[Path]:
+    """The .asm files below the fragment's folder (and its parent) that INCLUDE it."""
+    path = Path(fragment)
+    pattern = re.compile(rf"^\s*INCLUDE\s+(\S*[/\\])?{re.escape(path.name)}\s*(;.*)?$",
+                         re.IGNORECASE | re.MULTILINE)
+    found = []
+    for folder in dict.fromkeys((path.parent, path.parent.parent)):
+        for candidate in sorted(folder.rglob("*.asm")):
+            try:
+                text = candidate.read_text(encoding="latin-1")
+            except OSError:
+                continue
+            if pattern.search(text) and candidate not in found:
+                found.append(candidate)
+    return found
 
 
 def _where(loc) -> str:

@@ -58,3 +58,17 @@ def test_round_trip(path, tmp_path):
     kept = lambda p: {n: (s.kind, s.value, s.size) for n, s in p.symbols.items()  # noqa: E731
                       if s.kind != "equate"}
     assert kept(second) == kept(first)
+
+
+@pytest.mark.parametrize("path", ASM_FILES + INC_FILES, ids=_id)
+def test_pentsim_parse_shows_addresses_and_encodings(path, capsys):
+    from pentsim.cli import main
+
+    assert main(["parse", str(path)]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines()
+            if line[:8].strip() and not line.startswith(";")]
+    assert rows, "at least one laid-out line"
+    for row in rows:
+        address, encoding = row[:8], row[10:36].split()
+        assert int(address, 16) >= 0x00400000
+        assert all(len(b) == 2 and int(b, 16) >= 0 for b in encoding[:8] if b != "…")
