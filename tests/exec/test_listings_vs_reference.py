@@ -98,6 +98,14 @@ def test_fast_ftol(x):
     assert run.array("ftol_out", np.int32)[0] == ftol.fast_ftol_bits(np.uint32(bits))
 
 
+@pytest.mark.parametrize("x", HALVES + list(rng.normal(0, 1e5, 30)))
+def test_c_ftol_truncates(x):
+    bits = struct.unpack("<I", struct.pack("<f", x))[0]
+    run = load(ROOT / "asm/kernels/c_ftol.asm").run(args=[bits])
+    assert run.regs["eax"] == int(ftol.c_ftol(np.float32(x))) & 0xFFFFFFFF
+    assert run.regs["fpu_cw"] == 0x037F  # the caller's rounding mode is back
+
+
 @pytest.mark.parametrize("case", range(30))
 def test_perspective_setup(case):
     values = {k: int(rng.integers(0, 1 << 32)) for k in ("u", "v", "du", "dv", "ddu", "ddv")}

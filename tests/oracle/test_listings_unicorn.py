@@ -81,6 +81,7 @@ LISTINGS = {
     "fast_ftol_call": ("asm/article/fast_ftol_call.asm",
                        lambda r: ({"ftol_in": _dword(_float_bits(r))}, ())),
     "_fast_ftol": ("asm/article/fast_ftol.asm", lambda r: ({}, (_float_bits(r),))),
+    "_c_ftol": ("asm/kernels/c_ftol.asm", lambda r: ({}, (_float_bits(r),))),
     "perspective_setup": ("asm/kernels/perspective_setup.asm",
                           lambda r: ({k: _dword(r.integers(0, 1 << 32))
                                       for k in ("u", "v", "du", "dv", "ddu", "ddv")}
