@@ -173,6 +173,12 @@ def _mmx(instr: Instr) -> TimingClass:
                        store_early=k[0] in ("m", "r"), mmx_external=external)
 
 
+_X87_NOTES = {
+    "fldcw": " (FLDCW: 8 per A00/86Box, 7 per GPBB/MAME; the model's parameter)",
+    "fnstsw": " (6 = 2 + a 4-clock wait after any FP instruction that integer instructions "
+              "can fill, A00 §26.7: the model adds the wait)",
+    "fstsw": " (as FNSTSW: 2 + the 4-clock wait after an FP instruction, A00 §26.7)",
+}
 _FX = frozenset({"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
                  "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
                  "fdivrp"})
@@ -198,7 +204,7 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
                            int_overlap=clocks - 1, fp_overlap=2, fx=True)
     fixed = {
         "fild": (3, 2, 2), "fist": (6, 0, 0), "fistp": (6, 0, 0), "fldz": (2, 0, 0),
-        "fld1": (2, 0, 0), "fldpi": (5, 2, 2), "fnstsw": (6, 0, 0), "fstsw": (6, 0, 0),
+        "fld1": (2, 0, 0), "fldpi": (5, 2, 2), "fnstsw": (2, 0, 0), "fstsw": (2, 0, 0),
         "fldcw": (8, 0, 0), "fnstcw": (2, 0, 0), "fstcw": (2, 0, 0), "fchs": (1, 0, 0),
         "fabs": (1, 0, 0), "fcom": (1, 0, 0), "fcomp": (1, 0, 0), "fcompp": (1, 0, 0),
         "fiadd": (6, 2, 2), "fisub": (6, 2, 2), "fimul": (6, 2, 2), "ftst": (1, 0, 0),
@@ -206,8 +212,7 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
         "finit": (12, 0, 0), "fwait": (1, 0, 0),
     }
     clocks, int_ov, fp_ov = fixed[m]
-    note = " (FLDCW: 8 per A00/86Box, 7 per GPBB/MAME; the model's parameter)" \
-        if m == "fldcw" else ""
+    note = _X87_NOTES.get(m, "")
     return TimingClass("NP", clocks, _X87 + note, int_overlap=int_ov, fp_overlap=fp_ov, fx=fx)
 
 

@@ -6,7 +6,7 @@ all read. It turns the view into what each pass call gets (`spans`: per scanline
 per-pixel coordinates and depths the ideal uses (`exact_uv`, `exact_z`).
 
 The view: texel coordinates u = uc + s (X cos a - Y sin a) / w, v = vc + s (X sin a +
-Y cos a) / w with X = x - W/2, Y = y - H/2 (pixel centres at integers), s = `span_texels`
+Y cos a) / w with X = x - W/2, Y = y - H/2 (pixel centres at integers), s = `view_texels`
 / W. Without perspective w = 1 and the mapping is affine, so the asm's linear stepping is
 exact up to the 10.22 rounding of u_init and du. With perspective the plane recedes along
 x, w = 1 + alpha (x / W - 1/2), and each span gets the article's quadratic approximation:
@@ -14,9 +14,12 @@ the parabola through the exact u at the span's first, middle and last pixel, wri
 Table 1's (u, du, ddu) (U_p = u + p du + p(p-1)/2 ddu).
 
 Spans: a pass handles at most 1024 pixels (turbulenceBuf), a perspective pass at most 256
-(perspective_setup.asm's uv_out); longer scanlines are cut into spans that restart from
+(perspective_setup.asm's uv_out). Longer scanlines are cut into spans that restart from
 the exact coordinates, the article's "sub-divide each long scanline into shorter
-segments".
+segments"; with perspective the cut is every `PERSPECTIVE_SPAN` = 32 pixels, because one
+parabola cannot follow a receding plane for long (for the default plane its worst error
+is 12 pixels over 256, 0.5 over 64, 0.08 over 32). Each span's pixel 0 copies pixel 1,
+so the cuts show faintly: the article's "ripple".
 
 Z-buffer scenes draw the texture plane z = 1000 + 400 X / W (16.16) over a screen that
 holds a flat background colour and a Z-buffer that holds a second plane,
@@ -38,6 +41,7 @@ UV_ONE = 1 << 22  # 10.22
 Z_ONE = 1 << 16  # 16.16
 MAX_SPAN = 1024
 MAX_PERSPECTIVE_SPAN = 256
+PERSPECTIVE_SPAN = 32
 MAX_SIZE = 4096
 BACKGROUND = (0x20, 0x30, 0x58)  # 8-bit RGB of the Z-buffer scenes' background
 Z_CENTRE, Z_SLOPE, ZBUF_SLOPE_X, ZBUF_SLOPE_Y = 1000.0, 400.0, -400.0, 300.0
@@ -76,9 +80,10 @@ class Scene:
     perspective: bool = False
     zbuffer: bool = False
     centre: tuple[float, float] = (0.0, 0.0)
-    span_texels: float = 4.0  # texels across the width
+    span_texels: float | None = None  # texels across the width (None: the texture's own)
     angle: float = 0.0  # radians
     alpha: float = 0.8  # perspective: depth grows from 1 - alpha/2 to 1 + alpha/2 across
+    perspective_span: int = PERSPECTIVE_SPAN  # pixels per perspective pass call
 
     def __post_init__(self) -> None:
         if self.texture not in TEXTURES:
@@ -91,6 +96,9 @@ class Scene:
             raise ValueError(f"size {self.width}x{self.height}: each side must be 1..{MAX_SIZE}")
         if self.octaves < 1:
             raise ValueError(f"octaves {self.octaves}: at least 1")
+        if not 1 <= self.perspective_span <= MAX_PERSPECTIVE_SPAN:
+            raise ValueError(f"perspective span {self.perspective_span}: "
+                             f"1..{MAX_PERSPECTIVE_SPAN} pixels")
 
     @property
     def pass_octaves(self) -> int:
@@ -98,8 +106,16 @@ class Scene:
         return 1 if self.texture == "noise" else self.octaves
 
     @property
+    def view_texels(self) -> float:
+        """Texels across the width: 2 for wood (about 14 rings from the centre to a
+        corner), 4 (four noise cells, four marble stripes) otherwise."""
+        if self.span_texels is not None:
+            return self.span_texels
+        return 2.0 if self.texture == "wood" else 4.0
+
+    @property
     def scale(self) -> float:
-        return self.span_texels / self.width
+        return self.view_texels / self.width
 
     # ---- exact geometry -----------------------------------------------------------------
     def _depth(self, x) -> np.ndarray:
@@ -132,7 +148,7 @@ class Scene:
     # ---- what the passes get --------------------------------------------------------------
     @property
     def max_span(self) -> int:
-        return MAX_PERSPECTIVE_SPAN if self.perspective else MAX_SPAN
+        return self.perspective_span if self.perspective else MAX_SPAN
 
     def row_spans(self, y: int) -> list[Span]:
         return [self._span(y, x0, min(self.max_span, self.width - x0))

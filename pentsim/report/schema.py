@@ -39,16 +39,19 @@ def report_json(timeline: Timeline, warm: bool) -> dict:
 
 def validate(doc: dict) -> list[str]:
     """Every way `doc` departs from pentsim.report/1 ([] when it conforms)."""
-    problems = []
     expect = {"schema": str, "cpu": str, "model": str, "warm": bool, "regions": list}
-    problems += _fields(doc, expect, "report")
+    problems = _fields(doc, expect, "report")
+    if not isinstance(doc, dict):
+        return problems
     if doc.get("schema") != SCHEMA:
         problems.append(f"schema is {doc.get('schema')!r}, not {SCHEMA!r}")
-    for n, region in enumerate(doc.get("regions") or []):
+    regions = doc.get("regions")
+    for n, region in enumerate(regions if isinstance(regions, list) else []):
         problems += _fields(region, REGION_FIELDS, f"regions[{n}]")
-        for m, row in enumerate(region.get("rows") or []):
+        rows = region.get("rows") if isinstance(region, dict) else None
+        for m, row in enumerate(rows if isinstance(rows, list) else []):
             problems += _fields(row, ROW_FIELDS, f"regions[{n}].rows[{m}]")
-            if row.get("pipe") not in ("U", "V"):
+            if isinstance(row, dict) and row.get("pipe") not in ("U", "V"):
                 problems.append(f"regions[{n}].rows[{m}].pipe must be 'U' or 'V'")
     return problems
 

@@ -73,7 +73,8 @@ class PmmxPredictor:
         else:  # LOOP / JECXZ: predicted as last time
             right = bool(entry.history & 1) == taken
             entry.history = int(taken)
-        entry.target = target
+        if taken:  # a not-taken execution leaves the stored target alone
+            entry.target = target
         return right
 
     def unconditional(self, last_byte: int, target: int) -> bool:
@@ -123,7 +124,8 @@ class P5Predictor:
         if entry[0] == 0:  # state 0 is "no entry" (the asymmetry flaw, [A00 §22.1])
             self.state[(address >> 2) % self.SETS].pop(address)
         right = predicted == taken and (not taken or entry[1] == target)
-        entry[1] = target
+        if taken:
+            entry[1] = target
         return right
 
     def unconditional(self, address: int, target: int) -> bool:

@@ -94,8 +94,25 @@ class Options:
     fldcw_clocks: int = 8  # 8 per A00/86Box; 7 per GPBB ch.63/MAME (reference §12 item 1)
     emms_fp_clocks: int = 58
     fp_mmx_clocks: int = 38
+    # Mispredict penalties (clocks beyond the predicted cost), timing reference §5.1, §12.2:
+    # PMMX Jcc 4 in U / 5 in V, other control transfers 4 [A00 §22.2, AM]; P54C Jcc 3 / 4
+    # [A00 §22.1.3], JMP/CALL 3 in total = 2 beyond the 1 clock [GPBB ch.19/21], RET 2
+    # predicted / 5 mispredicted = 3 [A00 §28.1]. `None` takes the CPU's default.
+    jcc_mispredict: tuple[int, int] | None = None
+    jmp_mispredict: int | None = None
+    ret_mispredict: int | None = None
+    # A pair whose halves both pay extra (cache misses, misalignment) takes longer than
+    # either alone but less than the sum [A00 §10.2 item 5], which gives no number: the
+    # pair pays the larger extra plus this fraction of the smaller.
+    pair_overlap: float = 0.5
 
     def __post_init__(self) -> None:
+        p55c = self.cpu == "p55c"
+        defaults = {"jcc_mispredict": (4, 5) if p55c else (3, 4),
+                    "jmp_mispredict": 4 if p55c else 2, "ret_mispredict": 4 if p55c else 3}
+        for name, value in defaults.items():
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, value)
         unknown = set(self.disabled) - set(RULES)
         if unknown:
             from pentsim.masm.errors import PentsimError, did_you_mean

@@ -125,6 +125,8 @@ class P55CModel:
         self.fp_ready = [0] * 8  # x87 physical register -> ready clock
         self.fp_free = 0  # the FPU accepts the next x87 instruction
         self.last_fmul = -10
+        self.last_fp_end = -10  # the clock after the last FP instruction (FNSTSW's wait)
+        self.multiplier_free = 0  # integer MUL/IMUL may start (after FDIV/FSQRT)
         self.top = 0
         self.after_emms = False
         self.last_mode = ""  # "mmx" or "x87": the family of the last such instruction
@@ -232,6 +234,11 @@ class P55CModel:
                 start = self._operand_waits(s, start, stalls[j])
             if s.family != "int":
                 start = self._unit_waits(s, start, stalls[j])
+            elif s.kind in ("multiply", "imul") and self.multiplier_free > start and \
+                    on["x87.latency"]:
+                stalls[j].append(Stall("FPU busy", self.multiplier_free - start, "integer "
+                                       "multiply waits for FDIV/FSQRT (one FP multiplier)"))
+                start = self.multiplier_free
             if agi and s.address_regs:
                 reg = self._agi(s)
                 if reg:  # one clock for the whole slot (lockstep)
@@ -279,6 +286,11 @@ class P55CModel:
         if self.fp_free > start:
             stalls.append(Stall("FPU busy", self.fp_free - start, "x87 unit busy"))
             start = self.fp_free
+        if s.instr.mnemonic in ("fnstsw", "fstsw") and self.last_fp_end + 4 > start:
+            wait = self.last_fp_end + 4 - start  # [A00 §26.7]: integer code may fill it
+            stalls.append(Stall("FPU busy", wait, "FNSTSW waits 4 clocks after an FP "
+                                "instruction"))
+            start += wait
         if s.instr.mnemonic in ("fmul", "fmulp") and self.last_fmul + 2 > start:
             stalls.append(Stall("FPU busy", self.last_fmul + 2 - start,
                                 "FMUL cannot start in the clock after an FMUL"))
@@ -312,26 +324,46 @@ class P55CModel:
 
     def _memory_waits(self, members: list[int], steps, start: int,
                       stalls: list[list[Stall]]) -> int:
+        """Misalignment, D-cache misses, write buffers and bank conflicts of the slot."""
         on = self.on.__getitem__
+        extras = []
         for j, member in enumerate(members):
+            mine: list[Stall] = []
             for address, size, write in steps[member][1]:
                 if on("misaligned") and not _aligned(address, size):
-                    stalls[j].append(Stall("misaligned", 3, f"{size}-byte access at "
-                                           f"{address:#x}"))
-                    start += 3
+                    mine.append(Stall("misaligned", 3, f"{size}-byte access at {address:#x}"))
                 if write:
                     if on("cache.data") and self.dcache.write(address, size):
                         start = self._write_buffer(start, stalls[j])
                 elif on("cache.data") and self.dcache.read(address, size):
-                    stalls[j].append(Stall("D-cache miss", self.opt.miss_clocks,
-                                           f"read at {address:#x}"))
-                    start += self.opt.miss_clocks
+                    mine.append(Stall("D-cache miss", self.opt.miss_clocks,
+                                      f"read at {address:#x}"))
+            extras.append(mine)
+        start += self._combined_extra(extras, stalls)
         if len(members) == 2 and on("imperfect.bank"):
             a, b = steps[members[0]][1], steps[members[1]][1]
             if a and b and any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in a for y in b):
                 stalls[1].append(Stall("bank conflict", 1, "both halves use one cache bank"))
                 start += 1
         return start
+
+    def _combined_extra(self, extras: list[list[Stall]], stalls: list[list[Stall]]) -> int:
+        """Clocks the slot pays for its halves' memory extras. When both halves pay, the
+        pair takes longer than either alone but less than the sum [A00 §10.2 item 5]: the
+        larger extra plus `pair_overlap` of the smaller, which is what the smaller half's
+        stall entry then shows."""
+        totals = [sum(st.clocks for st in mine) for mine in extras]
+        if len(totals) == 2 and totals[0] and totals[1]:
+            small = 0 if totals[0] < totals[1] else 1
+            extra = int(totals[small] * self.opt.pair_overlap)
+            stalls[1 - small].extend(extras[1 - small])
+            first = extras[small][0]
+            stalls[small].append(Stall(first.reason, extra, "; ".join(
+                st.detail for st in extras[small]) + " (overlapping the other half)"))
+            return totals[1 - small] + extra
+        for j, mine in enumerate(extras):
+            stalls[j].extend(mine)
+        return sum(totals)
 
     def _write_buffer(self, start: int, stalls: list[Stall]) -> int:
         if not self.on["write_buffers"]:
@@ -369,36 +401,43 @@ class P55CModel:
                 if misses:
                     clock, self.dec_used = clock + misses * self.opt.miss_clocks, 0
                     cause = "I-cache miss"
-        extra, alone = self.decode_costs[index]
+        extra, mode = self.decode_costs[index]
         if extra and cause == "decode":
             cause = "prefix decode"
-        if alone or self.dec_used >= 2:
+        if mode != "pair" or self.dec_used >= 2:
             if self.dec_used:
                 clock += 1
             self.dec_used = 0
         clock += extra
         self.dec_clock = clock
-        self.dec_used = 2 if alone else self.dec_used + 1
+        self.dec_used = 2 if mode == "alone" else self.dec_used + 1
         return clock, cause
 
-    def _decode_cost(self, s: StaticInfo) -> tuple[int, bool]:
-        """Extra decode clocks and whether it decodes alone: fixed per instruction."""
+    def _decode_cost(self, s: StaticInfo) -> tuple[int, str]:
+        """Extra decode clocks and how it shares a decode clock: fixed per instruction.
+
+        'pair': two per clock; 'first': starts a decode clock but an unprefixed instruction
+        may join it (a segment/REP prefix); 'alone': decoded by itself (66h/67h, or longer
+        than 7 bytes). P55C: two instructions decode per clock if the first has no prefix,
+        or only a segment/REP prefix, and the second has none [A00 §12]. P54C: every prefix
+        (0Fh too, except on a near Jcc) costs a clock [A00 §12].
+        """
         on = self.opt.on
-        extra, alone = 0, False
+        extra, mode = 0, "pair"
         if on("decode.prefix"):
             if self.opt.p55c:
                 prefixes = s.op66 + s.seg_prefixes + s.other_prefixes
                 if s.op66:
-                    extra, alone = 2 + (prefixes - 1), True
+                    extra, mode = 2 + (prefixes - 1), "alone"
                 elif prefixes:
-                    extra, alone = prefixes, True
+                    extra, mode = prefixes, "first"
             else:
                 prefixes = s.op66 + s.seg_prefixes + s.other_prefixes + \
                     (1 if s.has_0f and s.kind != "jcc" else 0)
-                extra, alone = prefixes, prefixes > 0
+                extra, mode = prefixes, "alone" if prefixes else "pair"
         if on("decode.long") and self.opt.p55c and s.length > 7:
-            alone = True
-        return extra, alone
+            mode = "alone"
+        return extra, mode
 
     # ---- how long a slot lasts --------------------------------------------------------
     def _duration(self, members: list[int], steps) -> int:
@@ -418,10 +457,13 @@ class P55CModel:
         return self.duration_cache[key]
 
     def _clocks(self, s: StaticInfo) -> int:
-        if s.family == "x87" and self.on["x87.latency"]:
-            return max(1, s.tc.clocks - s.tc.int_overlap)
+        """Clocks the instruction holds its pipe when issued alone; x87 instructions release
+        it when their trailing overlap clocks begin (the overlap is the hardware's, not a
+        rule: `x87.latency` governs only the waits for results and for the FPU)."""
         if s.instr.mnemonic == "fxch" and not self.on["x87.fxch"]:
             return 0
+        if s.family == "x87":
+            return max(1, s.tc.clocks - s.tc.int_overlap)
         return s.tc.clocks
 
     # ---- after the slot ---------------------------------------------------------------
@@ -465,6 +507,11 @@ class P55CModel:
         tc = s.tc
         if self.on["x87.latency"]:
             self.fp_free = start + max(1, tc.clocks - tc.fp_overlap)
+            if s.instr.mnemonic not in ("fnstsw", "fstsw", "fnstcw", "fstcw", "fldcw"):
+                self.last_fp_end = start + max(1, tc.clocks - tc.int_overlap)
+            if s.instr.mnemonic in ("fdiv", "fdivr", "fdivp", "fdivrp", "fsqrt"):
+                # FDIV and FSQRT use the FP multiplier that integer MUL/IMUL need [GPBB ch.63]
+                self.multiplier_free = start + tc.clocks
         if s.instr.mnemonic in ("fmul", "fmulp"):
             self.last_fmul = start
         if s.instr.mnemonic in ("fninit", "finit"):
@@ -493,13 +540,15 @@ class P55CModel:
             p.call(instr.next_address)
         elif s.kind == "ret":
             right = p.ret(s.last_byte, target) if nxt >= 0 else True
+        elif target == instr.next_address:
+            right = False  # a JMP to the next instruction never gets an entry [A00 §22.2]
         else:
             right = p.unconditional(s.last_byte, target)
         if right:
             return 0
-        p55c = self.opt.p55c
         if s.kind == "jcc":
-            return (4 if pipe == "U" else 5) if p55c else (3 if pipe == "U" else 4)
-        return 4 if p55c else 3
+            u, v = self.opt.jcc_mispredict
+            return u if pipe == "U" else v
+        return self.opt.ret_mispredict if s.kind == "ret" else self.opt.jmp_mispredict
 
 
