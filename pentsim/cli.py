@@ -13,6 +13,7 @@ import json
 import sys
 from collections.abc import Sequence
 
+from pentsim.charts import simulator as chart_commands
 from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.exec.run import Run, run
 from pentsim.expect import check, expectation_path
@@ -20,6 +21,7 @@ from pentsim.isa import f80, registers
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
+from pentsim.render import command as render_command
 from pentsim.report.data import summaries
 from pentsim.report.schema import report_json
 from pentsim.report.text import summary_text, table_text, timeline_text
@@ -268,6 +270,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "line per difference and exits 1 if there is any.")
     k.add_argument("files", nargs="+", metavar="FILE", help="x.asm or x.expect.toml")
     k.set_defaults(handler=_check)
+
+    render_command.add_parser(commands)
+    chart_commands.add_parser(commands)
     return parser
 
 

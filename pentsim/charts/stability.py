@@ -25,6 +25,7 @@ import numpy as np
 
 from pentsim import load
 from pentsim.exec.machine import Machine
+from pentsim.listings import listing
 from pentsim.masm import assemble_text
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
@@ -32,9 +33,6 @@ from pentsim.reference import ftol as ftol_ref
 from pentsim.reference import perspective as persp_ref
 from pentsim.reference import zbuffer as zbuf_ref
 
-ROOT = Path(__file__).resolve().parents[2]
-ARTICLE = ROOT / "asm" / "article"
-KERNELS = ROOT / "asm" / "kernels"
 MASK32 = 0xFFFFFFFF
 
 
@@ -53,21 +51,19 @@ def _s32(value: int) -> int:
 
 
 # ---- fast_ftol ----------------------------------------------------------------------------
-NEAREST_CW = 0x037F  # FNINIT's control word: round to nearest (even), all exceptions masked
-CHOP_CW = NEAREST_CW | 0x0C00  # RC = 11b, chop: what MSVC's _ftol loads around its FISTP
 IE = 0x0001  # status word: invalid operation
 INDEFINITE = -(2**31)  # 80000000h
 
 
 @dataclass(frozen=True)
 class FtolSweep:
-    """fast_ftol (asm/article/fast_ftol_call.asm) over float32 inputs, under two roundings.
+    """The article's fast_ftol (asm/article/fast_ftol.asm) beside C's conversion
+    (asm/kernels/c_ftol.asm: FNSTCW / FLDCW chop / FISTP / FLDCW, as MSVC's _ftol does it),
+    each called cdecl with the float32's bits on a freshly reset FPU.
 
-    `nearest` is the article's code as called (default control word). `chop` is the same
-    FLD/FISTP under RC = chop, which is what C's `(long)f` does (MSVC's `_ftol` switches RC
-    with FNSTCW/FLDCW around the FISTP): the behaviour fast_ftol was written to avoid paying
-    for. `*_invalid` is the IE flag after the call: it tells the integer indefinite apart
-    from a genuine -2^31, which has the same bits.
+    `nearest` is fast_ftol's EAX (FISTP under the default control word: round to nearest
+    even), `chop` is c_ftol's (truncation). `*_invalid` is the IE flag after the call: it
+    tells the integer indefinite apart from a genuine -2^31, which has the same bits.
     """
 
     x: np.ndarray  # float32
@@ -85,22 +81,23 @@ class FtolSweep:
         return ftol_ref.c_ftol(self.x).astype(np.int64)
 
 
+def _convert(path: Path, entry: str, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    machine = Machine(_program(path))
+    result, invalid = np.zeros(len(xs), np.int64), np.zeros(len(xs), bool)
+    for i, bits in enumerate(xs.view(np.uint32)):
+        machine.state.fpu_reset()  # FNINIT: default control word, the last call's flags gone
+        machine.call(entry, args=[int(bits)])
+        result[i] = _s32(machine.state.gpr[0])  # EAX
+        invalid[i] = bool(machine.state.status_word() & IE)
+    return result, invalid
+
+
 def ftol_sweep(values: Iterable[float] | np.ndarray) -> FtolSweep:
-    """Run fast_ftol on each value (taken as float32), with the FPU reset before each call."""
+    """Convert each value (taken as float32) with both routines."""
     xs = np.asarray(list(values) if not isinstance(values, np.ndarray) else values,
                     dtype=np.float32)
-    machine = Machine(_program(ARTICLE / "fast_ftol_call.asm"))
-    out = {cw: (np.zeros(len(xs), np.int64), np.zeros(len(xs), bool))
-           for cw in (NEAREST_CW, CHOP_CW)}
-    for i, x in enumerate(xs):
-        for cw, (result, invalid) in out.items():
-            machine.state.fpu_reset()  # FNINIT: the sticky flags of the last call are cleared
-            machine.set_register("fpu_cw", cw)
-            machine.write("ftol_in", x.tobytes())
-            machine.call("fast_ftol_call")
-            result[i] = struct.unpack("<i", machine.read("ftol_out"))[0]
-            invalid[i] = bool(machine.state.status_word() & IE)
-    return FtolSweep(xs, *out[NEAREST_CW], *out[CHOP_CW])
+    return FtolSweep(xs, *_convert(listing("article/fast_ftol.asm"), "_fast_ftol", xs),
+                     *_convert(listing("kernels/c_ftol.asm"), "_c_ftol", xs))
 
 
 def float32_neighbours(x: float, ulps: int) -> np.ndarray:
@@ -199,7 +196,7 @@ def zbuffer_wrap_sweep(z_start: int, dz: int, n: int = MAXPIX, surface: int = 16
     """Run one scanline of `n` pixels from `z_start` in steps of `dz` (both 16.16 dwords)."""
     if not 1 <= n <= MAXPIX:
         raise PentsimError(f"a scanline has 1 .. {MAXPIX} pixels, not {n}")
-    machine = Machine(_program(ARTICLE / "zbuf_scanline.asm"))
+    machine = Machine(_program(listing("article/zbuf_scanline.asm")))
     colors = np.full(MAXPIX + 4, _NEW, np.uint16)
     screen = np.full(MAXPIX + 4, _OLD, np.uint16)
     z = _s32(z_start) + np.arange(n, dtype=np.int64) * _s32(dz)
@@ -249,8 +246,9 @@ class EndPixelSweep:
 
 def end_pixel_sweep(dzs: Iterable[int], end_z: int = END_Z, surface: int = END_SURFACE,
                     groups: int = END_GROUPS, machine: Machine | None = None) -> EndPixelSweep:
+    """Run the end-pixel scene (see `EndPixelSweep`) once per dz, asm beside the C."""
     dz_list = [int(d) for d in dzs]
-    machine = machine or Machine(_program(ARTICLE / "zbuf_scanline.asm"))
+    machine = machine or Machine(_program(listing("article/zbuf_scanline.asm")))
     n = 4 * groups + 3
     colors = np.full(MAXPIX + 4, _NEW, np.uint16)
     screen = np.full(MAXPIX + 4, _OLD, np.uint16)
@@ -275,7 +273,7 @@ def end_pixel_mismatch_rate(dzs: Sequence[int], scenes: int = 200, seed: int = 1
     rng = np.random.default_rng(seed)
     fractions = rng.integers(0, 1 << 16, scenes)
     gaps = rng.integers(1, 4, scenes)
-    machine = Machine(_program(ARTICLE / "zbuf_scanline.asm"))
+    machine = Machine(_program(listing("article/zbuf_scanline.asm")))
     wrong = np.zeros(len(dzs))
     for frac, gap in zip(fractions, gaps):
         end_z = (1000 << 16) + int(frac)
@@ -291,7 +289,7 @@ class _PerspectiveRunner:
     MAX_ITER = 64  # perspective_setup.asm, MAX_ITER
 
     def __init__(self) -> None:
-        self.machine = Machine(_program(KERNELS / "perspective_setup.asm"))
+        self.machine = Machine(_program(listing("kernels/perspective_setup.asm")))
         for name in ("v", "dv", "ddv"):
             self.machine.write(name, _dword(0))
 
@@ -552,12 +550,11 @@ def emms_sweep(counts: Iterable[int]) -> list[EmmsCase]:
 
 
 __all__ = [
-    "CHOP_CW", "END_GROUPS", "END_SURFACE", "END_Z", "INDEFINITE", "METHOD_LABELS",
-    "NEAREST_CW", "PERSPECTIVE_METHODS", "X87_VALUE", "EmmsCase", "EndPixelSweep",
-    "FtolEdges", "FtolSweep", "Ripple", "SpanScene", "UVWrapSweep", "ZWrapSweep",
-    "affine_breaking_length", "affine_error_bound", "breaking_length", "emms_probe_source",
-    "emms_sweep", "end_pixel_mismatch_rate", "end_pixel_sweep", "float32_neighbours",
-    "ftol_first_difference", "ftol_range_edges", "ftol_sweep", "max_error",
-    "perspective_error", "perspective_grid", "perspective_u", "ripple", "uv_wrap_sweep",
-    "zbuffer_wrap_sweep",
+    "END_GROUPS", "END_SURFACE", "END_Z", "INDEFINITE", "METHOD_LABELS", "PERSPECTIVE_METHODS",
+    "X87_VALUE", "EmmsCase", "EndPixelSweep", "FtolEdges", "FtolSweep", "Ripple", "SpanScene",
+    "UVWrapSweep", "ZWrapSweep", "affine_breaking_length", "affine_error_bound",
+    "breaking_length", "emms_probe_source", "emms_sweep", "end_pixel_mismatch_rate",
+    "end_pixel_sweep", "float32_neighbours", "ftol_first_difference", "ftol_range_edges",
+    "ftol_sweep", "max_error", "perspective_error", "perspective_grid", "perspective_u",
+    "ripple", "uv_wrap_sweep", "zbuffer_wrap_sweep",
 ]

@@ -90,6 +90,16 @@ class Trace:
         return out
 
 
+def _raw(data) -> bytes:
+    """The bytes of `data`; a numpy scalar or array gives its own bytes, never a count."""
+    if isinstance(data, np.ndarray | np.generic):
+        return data.tobytes()
+    if isinstance(data, int):
+        raise PentsimError(f"write wants bytes or a numpy value, not the int {data}",
+                           "write (5).to_bytes(4, 'little') or np.uint32(5)")
+    return bytes(data)
+
+
 def _kind(instr: Instr) -> str:
     from pentsim.isa.table import spec
 
@@ -122,7 +132,7 @@ class Machine:
     # ---- memory by name -----------------------------------------------------------------
     def add_buffer(self, name: str, size_or_data: int | bytes | np.ndarray) -> int:
         """Map a named buffer (zeroed, or holding the given bytes) and return its address."""
-        data = size_or_data.tobytes() if isinstance(size_or_data, np.ndarray) else size_or_data
+        data = _raw(size_or_data) if not isinstance(size_or_data, int) else size_or_data
         size = data if isinstance(data, int) else len(data)
         base = self._next_buffer
         self.memory.add_region(name, base, data if not isinstance(data, int) else size)
@@ -143,8 +153,9 @@ class Machine:
         names = list(symbols) + [r.name for r in self.memory.regions]
         raise PentsimError(f"no symbol or buffer named {where}", did_you_mean(where, names))
 
-    def write(self, where: str | int, data: bytes | np.ndarray) -> None:
-        raw = data.tobytes() if isinstance(data, np.ndarray) else bytes(data)
+    def write(self, where: str | int, data: bytes | np.ndarray | np.generic) -> None:
+        """Write bytes, or the bytes of a numpy array or scalar (np.uint32(5): 4 bytes)."""
+        raw = _raw(data)
         address = self.address(where)
         try:
             self.memory.write_bytes(address, raw)

@@ -23,10 +23,9 @@ import numpy as np
 from pentsim.exec import Machine
 from pentsim.kernels.scene import MAX_SIZE, Scene, Span
 from pentsim.kernels.tables import tables
+from pentsim.listings import listing
 from pentsim.masm import Program, assemble
 
-ROOT = Path(__file__).resolve().parents[2]
-PASSES_ASM = ROOT / "asm" / "kernels" / "passes.asm"
 TURB_WORDS = 1024
 ROW_WORDS = MAX_SIZE + 8  # a scanline, plus the template's reads past the end
 
@@ -39,9 +38,9 @@ PASSES = {  # (texture, perspective) -> entry
 
 
 @cache
-def load_passes(path: Path = PASSES_ASM) -> Program:
+def load_passes(path: Path | None = None) -> Program:
     """passes.asm assembled (once per process: it takes about a second)."""
-    return assemble(path)
+    return assemble(path or listing("kernels/passes.asm"))
 
 
 @dataclass
@@ -102,19 +101,19 @@ class KernelMachine:
         rows = np.stack([pu[:, 1], pu[:, 0], pv[:, 1], pv[:, 0]], axis=1).astype(np.uint32)
         self.machine.write(self.uv, rows)
 
+    def write_uv(self, pairs_u: np.ndarray, pairs_v: np.ndarray) -> int:
+        """Lay out a coordinate table ([U(4k+1), U(4k+3)] pairs, and V's) for the _UV
+        routines; returns its address, their first argument."""
+        self._write_uv(pairs_u, pairs_v)
+        return self.uv
+
     def texture(self, entry: str, args: Sequence[int], turbulence: np.ndarray) -> np.ndarray:
-        """A texture routine on `turbulence` in turbulenceBuf; its last argument is the
-        pixel count. `args` for the _UV routines start with the pairs written by
-        `octave_uv`/`write_uv` (pass `self.uv`)."""
+        """Run a texture routine (SIMD_Wood_*, SIMD_Marble*, SIMD_Gray) with `turbulence`
+        in turbulenceBuf; its last argument is the pixel count. Returns the colours."""
         n = int(args[-1])
         self._turbulence(turbulence, n)
         self.call(entry, args)
         return self._read_turbulence(n)
-
-    def write_uv(self, pairs_u: np.ndarray, pairs_v: np.ndarray) -> int:
-        """Lay out a coordinate table for the _UV routines; returns its address."""
-        self._write_uv(pairs_u, pairs_v)
-        return self.uv
 
     # ---- pass level --------------------------------------------------------------------
     def pass_span(self, scene: Scene, span: Span, screen: int, zbuf: int = 0) -> None:

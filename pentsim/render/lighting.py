@@ -10,10 +10,11 @@ This step runs in numpy on the 16-bit output of the asm passes (the issue allows
 lighting listing exists), in the 8.8 fixed point a 16-bit MMX version would use:
 Specular in Q8 (floor(256 s), 0..256), frac in Q9 (colour & 511) or Q6 (turbulence & 63),
 effected = (Specular * frac) >> 9 or >> 6 (Q8), factor = Ka + (Kds * effected) >> 8 with
-Ka = 154/256 and Kds = 307/256, then each channel code becomes min((code * factor) >> 8,
-its maximum). Every shift floors. The exact twin's pixels go through this same function,
-so the asm-vs-twin comparison is unaffected; against the ideal it adds the fixed point's
-error to the texture's.
+Ka = 154/256 and Kds = 307/256, then each channel code becomes min((code * factor + 128)
+>> 8, its maximum): the last product is rounded (one PADDW of 128 before the PSRLW, as
+the float reference rounds to the nearest code), the other shifts floor. The exact
+twin's pixels go through this same function, so the asm-vs-twin comparison is unaffected;
+against the ideal it adds the fixed point's error to the texture's.
 """
 
 from __future__ import annotations
@@ -51,7 +52,8 @@ def apply(pixels: np.ndarray, fmt: str, effect: int, turbulence: np.ndarray | No
     frac = fraction_fixed(effect, pixels, turbulence)
     effected = (specular_q8(w, h) * frac) >> FRAC_BITS[effect]
     factor = KA_Q8 + ((KDS_Q8 * effected) >> 8)
-    lit = np.minimum((channels(pixels, fmt) * factor[..., None]) >> 8, channel_max(fmt))
+    lit = np.minimum((channels(pixels, fmt) * factor[..., None] + ONE // 2) >> 8,
+                     channel_max(fmt))
     out = from_channels(lit, fmt)
     return out if drawn is None else np.where(drawn, out, pixels).astype(np.uint16)
 

@@ -8,6 +8,7 @@ difference in semantics, not a wrapper driven out of its contract.
 
 from __future__ import annotations
 
+import re
 import struct
 import zlib
 from pathlib import Path
@@ -19,6 +20,7 @@ from pentsim import load
 from pentsim.exec import Machine
 from pentsim.exec.machine import STACK_SIZE, STACK_TOP
 from pentsim.isa.registers import GPR32
+from pentsim.masm.listing import includers
 from tests.oracle.jit import IS_X86_64, SKIP_REASON
 from tests.oracle.unicorn_run import run_unicorn
 
@@ -89,9 +91,22 @@ LISTINGS = {
 }
 
 
+# Programs with their own unicorn comparison, and modules INCLUDEd by one (no END).
+COVERED_ELSEWHERE = {"asm/kernels/passes.asm": "tests/kernels/test_unicorn.py"}
+
+
+def _runnable(path: Path) -> bool:
+    """A program has an END or is INCLUDEd by nothing; a module for INCLUDE has neither."""
+    has_end = re.search(r"^\s*END(\s|;|$)", path.read_text(encoding="latin-1"),
+                        re.IGNORECASE | re.MULTILINE) is not None
+    return has_end or not includers(path)
+
+
 def test_every_runnable_listing_is_covered():
-    runnable = {str(p.relative_to(ROOT)) for p in (ROOT / "asm").rglob("*.asm")}
-    assert runnable == {f for f, _ in LISTINGS.values()}
+    runnable = {str(p.relative_to(ROOT)) for p in (ROOT / "asm").rglob("*.asm") if _runnable(p)}
+    assert runnable == {f for f, _ in LISTINGS.values()} | set(COVERED_ELSEWHERE)
+    for test in COVERED_ELSEWHERE.values():
+        assert (ROOT / test).is_file()
 
 
 @pytest.mark.parametrize("entry", sorted(LISTINGS))

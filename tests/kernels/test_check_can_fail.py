@@ -1,0 +1,90 @@
+"""The asm-vs-twin comparison is not vacuous: a corrupted table, or one changed constant or
+line in the asm, makes the pixels differ. Each mutant is a copy of asm/ in a temporary
+directory with one edit, assembled and rendered like the real one.
+
+Not every edit is a bug: marble's u wraps at 4096 table entries, but any multiple of the
+sine's 512-entry period would give the same pixels (`& 7FFh` is an equivalent mutant), and
+a gradient's lowest bit is below what reaches a Q13 noise value in a small image. The
+mutants here change what the pixels must be."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pentsim.kernels.harness import KernelMachine, load_passes
+from pentsim.kernels.scene import Scene
+from pentsim.kernels.tables import tables
+from pentsim.masm import assemble
+from pentsim.reference import textures as tx
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENE = {"wood": Scene("wood", 24, 6, zbuffer=True), "marble": Scene("marble", 24, 6),
+         "fbm": Scene("fbm", 24, 6, perspective=True)}
+
+# file, text, replacement, scene it must break
+MUTANTS = {
+    "wood index x16": ("simd_wood.asm", "wood15      DQ  000F000F000F000Fh",
+                       "wood15      DQ  0010001000100010h", "wood"),
+    "fade constant": ("simd_octave.asm", "octFade     DQ  6000600060006000h",
+                      "octFade     DQ  5FFF5FFF5FFF5FFFh", "marble"),
+    "turbulence shift": ("simd_octave.asm",
+                         "octShift, 5\n        mov   DWORD PTR octShift+4, 0\noct_octave:",
+                         "octShift, 4\n        mov   DWORD PTR octShift+4, 0\noct_octave:",
+                         "marble"),
+    "even pixels not averaged": ("octave_quad.inc", "        paddw mm2, octPrevH",
+                                 "        nop", "fbm"),
+    "no pixel 0 = pixel 1": ("passes.asm",
+                             "        mov   WORD PTR turbulenceBuf, ax    ; pixel 0 = pixel 1",
+                             "        nop", "wood"),
+    "marble turbulence x12": ("simd_marble.asm", "marble5     DQ  0005000500050005h",
+                              "marble5     DQ  0006000600060006h", "marble"),
+}
+
+
+CORRUPTION = {"perm": 7, "gradTable": 0x01000100}  # else the lowest bit
+
+
+def _differs(machine: KernelMachine, scene: Scene) -> int:
+    result, _ = machine.render(scene)
+    return int(np.count_nonzero(result.pixels != tx.render(scene)[0]))
+
+
+def test_the_unmutated_copy_matches(tmp_path):
+    program = assemble(_copy(tmp_path) / "kernels" / "passes.asm")
+    for scene in SCENE.values():
+        assert _differs(KernelMachine(scene.fmt, program), scene) == 0
+
+
+@pytest.mark.parametrize("name", sorted(MUTANTS))
+def test_a_changed_listing_is_caught(tmp_path, name):
+    file, old, new, scene_name = MUTANTS[name]
+    asm = _copy(tmp_path)
+    path = asm / "kernels" / file
+    text = path.read_text()
+    assert text.count(old) == 1, f"the mutant's anchor must be unique in {file}"
+    path.write_text(text.replace(old, new))
+    program = assemble(asm / "kernels" / "passes.asm")
+    assert _differs(KernelMachine("565", program), SCENE[scene_name]) > 0
+
+
+@pytest.mark.parametrize("symbol", ["woodTable", "sqrtTable", "gradTable", "perm",
+                                    "MarbleTable", "grayTable"])
+def test_a_corrupted_table_is_caught(symbol):
+    machine = KernelMachine("565", load_passes())
+    data = tables("565").symbols()[symbol].copy()
+    data[1::3] ^= CORRUPTION.get(symbol, 1)  # every third entry
+    machine.machine.write(symbol, data)
+    scene = {"woodTable": Scene("wood", 24, 6), "sqrtTable": Scene("wood", 24, 6),
+             "MarbleTable": Scene("marble", 24, 6), "grayTable": Scene("noise", 24, 6)
+             }.get(symbol, Scene("fbm", 24, 6))
+    assert _differs(machine, scene) > 0
+
+
+def _copy(tmp_path: Path) -> Path:
+    dest = tmp_path / "asm"
+    shutil.copytree(ROOT / "asm", dest)
+    return dest

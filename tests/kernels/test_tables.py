@@ -1,0 +1,67 @@
+"""The tables: the article's set-ups as reconstructed (pentsim/kernels/tables.py), and the
+lattice layouts the asm indexes without masking."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pentsim.kernels import tables as tab
+from pentsim.render.image import channels
+
+
+def test_sqrt_table():
+    t = tab.sqrt_table()
+    assert t.shape == (2048,) and t.dtype == np.uint16
+    i = np.arange(2048)
+    assert np.all(t.astype(np.int64) ** 2 <= i << 10)
+    assert np.all((t.astype(np.int64) + 1) ** 2 > i << 10)  # floor(sqrt(i << 10))
+
+
+@pytest.mark.parametrize("fmt", tab.FORMATS)
+def test_colour_tables(fmt):
+    wood, marble, gray = tab.wood_table(fmt), tab.marble_table(fmt), tab.gray_table(fmt)
+    assert (len(wood), len(marble), len(gray)) == (6000, 5000, 512)
+    np.testing.assert_array_equal(wood[:128], wood[128:256])  # a ring is 128 entries
+    np.testing.assert_array_equal(marble[:512], marble[512:1024])  # a sine period is 512
+    np.testing.assert_array_equal(gray[255:], gray[300])  # min(255, 2t) saturates
+    codes = channels(gray[:128], fmt)
+    assert np.all(np.diff(codes, axis=0) >= 0)  # grey levels only grow
+
+
+def test_wood_is_black_to_brown_and_keeps_the_printed_green_mask():
+    codes = channels(tab.wood_table("565"), "565")
+    assert np.all(codes[:, 0] >= codes[:, 1] // 2)  # red dominates (brown)
+    assert np.all(codes[:, 1] % 2 == 0)  # 565 green masked with 0xF8, as printed
+    darkest, lightest = codes[:, 0].min(), codes[:, 0].max()
+    assert (darkest, lightest) == (25 >> 3, 153 >> 3)  # 0.05*2*255 and 0.30*2*255
+
+
+def test_colour_functions_sample_to_the_tables():
+    for fmt in tab.FORMATS:
+        np.testing.assert_array_equal(tab.wood_color(np.arange(6000.0), fmt),
+                                      tab.wood_table(fmt))
+        np.testing.assert_array_equal(tab.marble_color(np.arange(5000.0), fmt),
+                                      tab.marble_table(fmt))
+
+
+def test_lattice():
+    lat = tab.lattice()
+    assert sorted(lat.perm) == list(range(256))
+    length = np.hypot(*lat.gradients.T.astype(float))
+    assert np.all(np.abs(length - tab.GRAD_ONE) <= 1.0)  # unit vectors, rounded in Q14
+    perm = tab.perm_table(lat)
+    assert len(perm) == tab.PERM_ENTRIES and np.all(perm[256:512] == perm[:256])
+    grad = tab.grad_table(lat)
+    k = np.arange(tab.GRAD_ENTRIES)
+    gx = (grad & 0xFFFF).astype(np.uint16).view(np.int16)
+    np.testing.assert_array_equal(gx, lat.gradients[lat.perm[k % 256], 0])
+
+
+def test_tables_are_cached_and_complete():
+    t = tab.tables("555")
+    assert t is tab.tables("555")
+    assert set(t.symbols()) == {"sqrtTable", "woodTable", "MarbleTable", "grayTable",
+                                "perm", "gradTable"}
+    with pytest.raises(ValueError):
+        tab.tables("888")
