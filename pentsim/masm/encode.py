@@ -194,6 +194,10 @@ def encode(mnemonic: str, ops: tuple[Operand, ...], address: int,
            loc: SourceLoc) -> tuple[bytes, tuple[Operand, ...]]:
     """The shortest encoding of the instruction at `address`, and its sized operands."""
     found = candidates(mnemonic, ops)
+    if not found and mnemonic in _SYMMETRIC:
+        found = candidates(mnemonic, ops[::-1])  # `test eax, [esi]` is TEST r/m32, r32
+        if found:
+            ops = ops[::-1]
     if not found:
         raise MasmError(f"invalid operands for {mnemonic.upper()}: "
                         + ", ".join(_describe(o) for o in ops) if ops else
@@ -206,7 +210,7 @@ def encode(mnemonic: str, ops: tuple[Operand, ...], address: int,
                         f"say {names} PTR")
     best: tuple[bytes, tuple[Operand, ...]] | None = None
     tries = [(f, ops) for f in found]
-    if mnemonic == "xchg":  # XCHG is symmetric: `xchg eax, ecx` may use 91 (XCHG ECX, EAX)
+    if mnemonic in _SYMMETRIC:  # `xchg eax, ecx` may use 91 (XCHG ECX, EAX)
         tries += [(f, ops[::-1]) for f in candidates(mnemonic, ops[::-1])]
     for form, order in tries:
         code = encode_one(form, _sized(order, form), address)
@@ -216,6 +220,9 @@ def encode(mnemonic: str, ops: tuple[Operand, ...], address: int,
         raise MasmError(f"{mnemonic.upper()} target is out of range", loc,
                         "LOOP and JECXZ reach only -128..127 bytes")
     return best
+
+
+_SYMMETRIC = frozenset({"xchg", "test"})  # operand order does not matter to the CPU
 
 
 def _describe(op: Operand) -> str:

@@ -32,6 +32,7 @@ _FXCH_PARTNERS = {"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom
                   "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
                   "fdivrp"}
 _CONDITIONAL = {"jcc", "loop", "jecxz"}
+_UNKNOWN = object()  # not yet in the pair-decision cache
 _DECODE_DETAIL = {"I-cache miss": "code cache miss: line fetched before decode",
                   "prefix decode": "66h/67h or other prefix decode clocks",
                   "decode": "decoder: long instruction or FIFO refill"}
@@ -67,7 +68,11 @@ class P55CModel:
         self.on = {name: self.opt.on(name) for name in RULES}  # looked up per step
         self.decode_costs = [self._decode_cost(s) for s in self.info]
         self.cost = [self._clocks(s) for s in self.info]  # clocks of each, issued alone
+        # (address, first and last 32-byte code line, length) of each, for the fetch
+        self.fetch = [(s.instr.address, s.instr.address >> 5,
+                       (s.instr.address + s.length - 1) >> 5, s.length) for s in self.info]
         self.pair_cache: dict[tuple[int, int], str | None] = {}
+        self.slot_stalls: list[list[Stall]] = [[], []]
         self.duration_cache: dict[tuple[int, int], int] = {}
         # registers each instruction writes -> whether as a stack op (no AGI on ESP after it)
         self.written = [{reg: s.stack_writer and reg == "esp" for reg in s.writes}
@@ -85,9 +90,8 @@ class P55CModel:
             ui = steps[k][0]
             if k + 1 < n:
                 key = (ui, steps[k + 1][0])
-                if key in cache:
-                    why_not = cache[key]
-                else:
+                why_not = cache.get(key, _UNKNOWN)
+                if why_not is _UNKNOWN:
                     why_not = self._pair_reason(info[ui], info[key[1]])
                     if p55c or ui in self.seen:  # the P54C first-time rule changes later
                         cache[key] = why_not
@@ -117,9 +121,10 @@ class P55CModel:
 
     def _reset_run(self) -> None:
         self.clock = 0  # earliest start of the next slot
-        # register -> (clock its value is ready, line of its writer, MMX unit of its writer)
-        self.ready: dict[str, tuple[int, int, str | None]] = {}
-        self.max_ready = 0  # the latest of those (a fast path: nothing can be waiting)
+        # register -> (clock its value is ready, line of its writer): the end of its slot
+        self.ready: dict[str, tuple[int, int]] = {}
+        # the registers whose value is ready later than that (MMX multiply results)
+        self.late: dict[str, tuple[int, int]] = {}
         self.penalty: tuple[int, str] | None = None  # a mispredict the next slot pays for
         self.prev_writes: dict[str, bool] = {}  # regs the previous slot wrote -> stack-kind
         self.fp_ready = [0] * 8  # x87 physical register -> ready clock
@@ -211,7 +216,9 @@ class P55CModel:
     def _start(self, members: list[int], steps) -> tuple[int, list[list[Stall]]]:
         """The issue clock of the slot, and the stalls that delayed each member."""
         on = self.on
-        stalls: list[list[Stall]] = [[], []]
+        stalls = self.slot_stalls  # reused: the run loop copies them out as tuples
+        stalls[0].clear()
+        stalls[1].clear()
         start = self.clock
         if self.penalty is not None:
             clocks, detail = self.penalty
@@ -230,7 +237,7 @@ class P55CModel:
         agi = on["agi"] and self.prev_writes
         for member in members:
             s = info[steps[member][0]]
-            if s.reads and self.max_ready + 1 > start:
+            if self.late or s.store_source is not None:
                 start = self._operand_waits(s, start, stalls[j])
             if s.family != "int":
                 start = self._unit_waits(s, start, stalls[j])
@@ -263,21 +270,28 @@ class P55CModel:
         return start
 
     def _operand_waits(self, s: StaticInfo, start: int, stalls: list[Stall]) -> int:
-        """Results not yet ready: MMX multiply latency and the store-early rule."""
-        on = self.on.__getitem__
-        table = self.ready
-        for reg in s.reads:
-            if reg not in table:
-                continue
-            ready, line, unit = table[reg]
-            if s.store_source == reg and on("store.early"):
-                ready += 1
-            if ready > start:
-                if unit == "multiplier" and not on("mmx.multiply_latency"):
-                    continue
-                code = "store data not ready" if s.store_source == reg else "latency"
-                stalls.append(Stall(code, ready - start, f"RAW {reg.upper()} from line {line}"))
-                start = ready
+        """Results not yet ready. Only two things can make an integer or MMX operand late:
+        an MMX multiply (its result is ready 3 clocks after issue, after its slot ends) and
+        the store-early rule (a store wants its data one clock before it issues)."""
+        late, early = self.late, self.on["store.early"]
+        src = s.store_source
+        if late:
+            for reg in s.reads:
+                if reg in late:
+                    ready, line = late[reg]
+                    if reg == src and early:
+                        ready += 1
+                    if ready > start:
+                        code = "store data not ready" if reg == src else "latency"
+                        stalls.append(Stall(code, ready - start,
+                                            f"RAW {reg.upper()} from line {line}"))
+                        start = ready
+        if src is not None and early and src not in late and src in self.ready:
+            ready, line = self.ready[src]
+            if ready + 1 > start:
+                stalls.append(Stall("store data not ready", ready + 1 - start,
+                                    f"RAW {src.upper()} from line {line}"))
+                start = ready + 1
         return start
 
     def _fpu_waits(self, s: StaticInfo, start: int, stalls: list[Stall]) -> int:
@@ -325,22 +339,28 @@ class P55CModel:
     def _memory_waits(self, members: list[int], steps, start: int,
                       stalls: list[list[Stall]]) -> int:
         """Misalignment, D-cache misses, write buffers and bank conflicts of the slot."""
-        on = self.on.__getitem__
-        extras = []
+        on = self.on
+        aligned_rule, cache_rule = on["misaligned"], on["cache.data"]
+        extras: list[list[Stall]] | None = None
         for j, member in enumerate(members):
-            mine: list[Stall] = []
             for address, size, write in steps[member][1]:
-                if on("misaligned") and not _aligned(address, size):
-                    mine.append(Stall("misaligned", 3, f"{size}-byte access at {address:#x}"))
+                extra = None
+                if aligned_rule and not _aligned(address, size):
+                    extra = Stall("misaligned", 3, f"{size}-byte access at {address:#x}")
+                    extras = extras or [[], []]
+                    extras[j].append(extra)
+                if not cache_rule:
+                    continue
                 if write:
-                    if on("cache.data") and self.dcache.write(address, size):
+                    if self.dcache.write(address, size):
                         start = self._write_buffer(start, stalls[j])
-                elif on("cache.data") and self.dcache.read(address, size):
-                    mine.append(Stall("D-cache miss", self.opt.miss_clocks,
-                                      f"read at {address:#x}"))
-            extras.append(mine)
-        start += self._combined_extra(extras, stalls)
-        if len(members) == 2 and on("imperfect.bank"):
+                elif self.dcache.read(address, size):
+                    extras = extras or [[], []]
+                    extras[j].append(Stall("D-cache miss", self.opt.miss_clocks,
+                                           f"read at {address:#x}"))
+        if extras is not None:
+            start += self._combined_extra(extras, stalls)
+        if len(members) == 2 and on["imperfect.bank"]:
             a, b = steps[members[0]][1], steps[members[1]][1]
             if a and b and any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in a for y in b):
                 stalls[1].append(Stall("bank conflict", 1, "both halves use one cache bank"))
@@ -353,7 +373,7 @@ class P55CModel:
         larger extra plus `pair_overlap` of the smaller, which is what the smaller half's
         stall entry then shows."""
         totals = [sum(st.clocks for st in mine) for mine in extras]
-        if len(totals) == 2 and totals[0] and totals[1]:
+        if totals[0] and totals[1]:
             small = 0 if totals[0] < totals[1] else 1
             extra = int(totals[small] * self.opt.pair_overlap)
             stalls[1 - small].extend(extras[1 - small])
@@ -381,7 +401,6 @@ class P55CModel:
     def _decode(self, member: int, steps) -> tuple[int, str]:
         """The clock by which `member` is decoded, and what made it late (called in order)."""
         index = steps[member][0]
-        s = self.info[index]
         on = self.on
         cause = "decode"
         clock = self.dec_clock
@@ -393,10 +412,9 @@ class P55CModel:
             if room > clock:
                 clock, self.dec_used = room, 0
         if on["cache.code"]:
-            address = s.instr.address
-            last = (address + s.length - 1) >> 5
-            if last != self.fetched_line or address >> 5 != last:
-                misses = self.icache.read(address, s.length)
+            address, first, last, length = self.fetch[index]
+            if last != self.fetched_line or first != last:
+                misses = self.icache.read(address, length)
                 self.fetched_line = last
                 if misses:
                     clock, self.dec_used = clock + misses * self.opt.miss_clocks, 0
@@ -479,12 +497,18 @@ class P55CModel:
             if p54c:
                 self.seen.add(index)
             if s.writes:
-                ready = start + s.tc.result_latency if s.tc.unit == "multiplier" else end
-                if ready > self.max_ready:
-                    self.max_ready = ready
-                entry = (ready, s.instr.loc.line, s.tc.unit)
-                for reg in s.writes:
-                    self.ready[reg] = entry
+                line = s.instr.loc.line
+                entry = (end, line)
+                if s.tc.unit == "multiplier" and self.on["mmx.multiply_latency"]:
+                    slow = (start + s.tc.result_latency, line)
+                    for reg in s.writes:
+                        self.ready[reg] = entry
+                        self.late[reg] = slow
+                else:
+                    for reg in s.writes:
+                        self.ready[reg] = entry
+                        if self.late:
+                            self.late.pop(reg, None)
                 prev = {**prev, **self.written[index]} if prev else self.written[index]
             if s.family == "int":
                 if s.kind in _BRANCHES and self.on["branch.predict"]:
@@ -500,6 +524,8 @@ class P55CModel:
             self.last_mode = s.family
         self.prev_writes = prev
         self.clock = end
+        if self.late:  # results now ready are no longer late
+            self.late = {r: v for r, v in self.late.items() if v[0] > end}
         if penalty:
             self.redirect = end + penalty  # the decoder restarts at the resolved target
 
