@@ -12,13 +12,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pentsim.exec import Machine
 from pentsim.exec.machine import STACK_SIZE, STACK_TOP
 from pentsim.isa.registers import GPR32
 from pentsim.kernels.harness import load_passes
 from pentsim.kernels.tables import tables
 from tests.oracle.jit import IS_X86_64, SKIP_REASON
-from tests.oracle.unicorn_run import run_unicorn
+from tests.oracle.unicorn_run import assert_agrees_with_unicorn
 
 pytestmark = pytest.mark.skipif(not IS_X86_64, reason=SKIP_REASON)
 SCREEN = STACK_TOP - STACK_SIZE + 0x100  # 600 bytes; the stack in use is at the top
@@ -62,18 +61,5 @@ def test_pass_agrees_with_unicorn(entry):
     for case in range(CASES):
         memory, args = _inputs(rng, entry)
         regs = {n: int(rng.integers(0, 1 << 32)) for n in GPR32 if n != "esp"}
-        machine = Machine(program)
-        for where, data in memory.items():
-            machine.write(where, data)
-        for name, value in regs.items():
-            machine.set_register(name, value)
-        machine.call(entry, args=args)
-        oracle = run_unicorn(program, entry, regs, memory, args)
         where = f"{entry} case {case}: args {args}"
-        assert {n: machine.state.gpr[i] for i, n in enumerate(GPR32)} == oracle.gpr, where
-        assert machine.state.mant == oracle.mm, where
-        for seg in program.segments:
-            if seg.data:
-                assert machine.read(seg.base, len(seg.data)) == oracle.segments[seg.name], \
-                    f"{where}: segment {seg.name}"
-        assert machine.read(STACK_TOP - STACK_SIZE, STACK_SIZE) == oracle.stack, where
+        assert_agrees_with_unicorn(program, entry, regs, memory, args, where)

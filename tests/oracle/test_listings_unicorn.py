@@ -17,12 +17,10 @@ import numpy as np
 import pytest
 
 from pentsim import load
-from pentsim.exec import Machine
-from pentsim.exec.machine import STACK_SIZE, STACK_TOP
 from pentsim.isa.registers import GPR32
 from pentsim.masm.listing import includers
 from tests.oracle.jit import IS_X86_64, SKIP_REASON
-from tests.oracle.unicorn_run import run_unicorn
+from tests.oracle.unicorn_run import assert_agrees_with_unicorn
 
 ROOT = Path(__file__).resolve().parents[2]
 CASES = 25
@@ -117,19 +115,5 @@ def test_listing_agrees_with_unicorn(entry):
     for case in range(CASES):
         memory, args = inputs(rng)
         regs = {n: int(rng.integers(0, 1 << 32)) for n in GPR32 if n != "esp"}
-        machine = Machine(program)
-        for name, data in memory.items():
-            machine.write(name, data)
-        for name, value in regs.items():
-            machine.set_register(name, value)
-        machine.call(entry, args=args)
-        oracle = run_unicorn(program, entry, regs, memory, args)
-        ours = {n: machine.state.gpr[i] for i, n in enumerate(GPR32)}
         where = f"{entry} case {case}: inputs {memory} args {args} regs {regs}"
-        assert ours == oracle.gpr, where
-        assert machine.state.mant == oracle.mm, where
-        for seg in program.segments:
-            if seg.data:
-                assert machine.read(seg.base, len(seg.data)) == oracle.segments[seg.name], \
-                    f"{where}: segment {seg.name}"
-        assert machine.read(STACK_TOP - STACK_SIZE, STACK_SIZE) == oracle.stack, where
+        assert_agrees_with_unicorn(program, entry, regs, memory, args, where)

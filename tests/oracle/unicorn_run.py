@@ -69,3 +69,24 @@ def run_unicorn(program: Program, entry: str, regs: Mapping[str, int],
                   for s in program.segments if s.data},
         stack=bytes(mu.mem_read(STACK_TOP - STACK_SIZE, STACK_SIZE)),
     )
+
+
+def assert_agrees_with_unicorn(program: Program, entry: str, regs: Mapping[str, int],
+                               memory: Mapping[str, bytes], args: Sequence[int],
+                               where: str) -> None:
+    """Call `entry` on pentsim and under unicorn from the same state; compare the GPRs,
+    the MMX registers (physical x87 significands), every data segment and the stack."""
+    machine = Machine(program)
+    for name, data in memory.items():
+        machine.write(name, data)
+    for name, value in regs.items():
+        machine.set_register(name, value)
+    machine.call(entry, args=args)
+    oracle = run_unicorn(program, entry, regs, memory, args)
+    assert {n: machine.state.gpr[i] for i, n in enumerate(GPR32)} == oracle.gpr, where
+    assert machine.state.mant == oracle.mm, where
+    for seg in program.segments:
+        if seg.data:
+            assert machine.read(seg.base, len(seg.data)) == oracle.segments[seg.name], \
+                f"{where}: segment {seg.name}"
+    assert machine.read(STACK_TOP - STACK_SIZE, STACK_SIZE) == oracle.stack, where
