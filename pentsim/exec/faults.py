@@ -17,7 +17,8 @@ class ExecFault(PentsimError):
         self.where = ""
 
     def render(self) -> str:
-        return f"{self.where}: fault: {self.message}" if self.where else f"fault: {self.message}"
+        text = f"{self.where}: fault: {self.message}" if self.where else f"fault: {self.message}"
+        return text + (f"\n  {self.hint}" if self.hint else "")
 
 
 class StepLimit(ExecFault):

@@ -181,13 +181,24 @@ class Machine:
         raise PentsimError(f"say how many bytes to read at {where}")
 
     def describe(self, address: int) -> str:
-        """`symbol+offset`, or the region name, for an address in a message."""
-        for r in self.memory.regions:
-            if r.base <= address < r.end and r.name not in [s.name for s in
-                                                             self.program.segments]:
-                off = address - r.base
-                return r.name if not off else f"{r.name}+{off:#x}"
-        return self.program.nearest_symbol(address)
+        """Where `address` is, for a message: `symbol+offset` inside the program's
+        segments, `region+offset` inside the stack or a buffer, and for an address outside
+        every region how far past the end of the region below it."""
+        segments = {s.name for s in self.program.segments}
+        regions = self.memory.regions
+        inside = next((r for r in regions if r.base <= address < r.end), None)
+        if inside is not None:
+            if inside.name in segments:
+                return self.program.nearest_symbol(address)
+            off = address - inside.base
+            return inside.name if not off else f"{inside.name}+{off:#x}"
+        below = max((r for r in regions if r.end <= address), key=lambda r: r.end, default=None)
+        if below is None or address - below.end >= 0x10000:
+            return "no region near it"
+        past = f"{address - below.end:#x} past the end of {below.name}"
+        if below.name in segments:
+            return f"{self.program.nearest_symbol(address)}, {past}"
+        return past
 
     # ---- registers ----------------------------------------------------------------------
     def set_register(self, name: str, value: int) -> None:
@@ -307,6 +318,9 @@ class Machine:
                        f"{self.program.nearest_symbol(instr.address)})")
         if isinstance(e, MemoryFault):
             e.message += f" (nearest: {self.describe(e.address)})"
+            if STACK_TOP <= e.address < STACK_TOP + 256 and not e.write:
+                e.hint = ("the entry reads its arguments above ESP: pass them with --arg "
+                          "(cdecl, the first --arg is [esp+4])")
         return e
 
 

@@ -40,7 +40,7 @@ def test_out_of_region_write_names_the_nearest_symbol():
     assert e.value.address == program.symbols["last"].value + 8
     text = e.value.render()
     assert text.startswith("t.asm:7:5: mov word ptr [esi+8], 1")
-    assert "write of 2 byte(s)" in text and "(nearest: last+0x8)" in text
+    assert "write of 2 byte(s)" in text and "(nearest: last+0x8, 0x0 past the end of _DATA)" in text
 
 
 def test_write_to_code_is_a_fault():
