@@ -14,6 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from pentsim.charts import simulator as chart_commands
+from pentsim.charts.methods import add_methods_parser
 from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.exec.run import Run, run
 from pentsim.expect import check, expectation_path
@@ -272,7 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
     k.set_defaults(handler=_check)
 
     render_command.add_parser(commands)
-    chart_commands.add_parser(commands)
+    chart_commands.add_parser(commands, add_methods_parser)
     return parser
 
 

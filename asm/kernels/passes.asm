@@ -62,11 +62,13 @@ TURB_WORDS = 1024
 high_z        DQ  ?                 ; the Z-buffer template's variables (section #1)
 low_z         DQ  ?
 z_inc         DQ  ?
-turbulenceBuf DW  TURB_WORDS DUP(0) ; Listing 1's "static unsigned __int16 turbulenceBuf[1024]"
 z_buffer      DD  0                 ; -> Z words of the scanline; 0 = no Z-buffer
 z_start       DD  0                 ; 16.16 Z of pixel 0
 dz            DD  0                 ; 16.16 Z step per pixel
 passPad       DD  0                 ; (keeps the module's data a multiple of 8 bytes)
+_BSS SEGMENT DWORD USE32 PUBLIC 'BSS' ; alone in its segment: an overrun faults
+turbulenceBuf DW  TURB_WORDS DUP(0) ; Listing 1's "static unsigned __int16 turbulenceBuf[1024]"
+_BSS ENDS
 
 INCLUDE simd_octave.asm
 INCLUDE simd_wood.asm

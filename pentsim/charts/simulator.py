@@ -254,11 +254,12 @@ class ScanlineCost(NamedTuple):
 
 def sample_points(per_scanline: Sequence[ScanlineCost],
                   rates: Sequence[int]) -> list[Measurement]:
-    """Hook for `pentsim report --sample K` (issue 6, item 4): for each rate K, the time of
-    timing every K-th scanline and the error of the clocks extrapolated from them against
-    timing every scanline, as points the simulator chart can draw beside the others.
-    Not implemented: sampling does not exist yet."""
-    raise NotImplementedError("scanline sampling (--sample K) is not implemented yet")
+    """For each rate K, the time of timing every K-th scanline and the error of the clocks
+    extrapolated from them against timing every scanline, as points the simulator chart
+    draws beside the others (`pentsim render --sample K` is the command that samples)."""
+    from pentsim.render import sampling  # sampling imports this module
+
+    return sampling.points_from_costs(per_scanline, rates)
 
 
 # ---- output -----------------------------------------------------------------------------------
@@ -362,18 +363,27 @@ def _draw_ablations(ax, totals: Sequence[Measurement]) -> None:
 
 def chart_simulator(out: Path, workloads: Sequence[Workload] | None = None,
                     configs: Sequence[Config] | None = None,
-                    repeat: int = 3) -> tuple[Path, Path]:
-    """Measure, write simulator_chart.csv and draw simulator_chart.png in `out`."""
+                    repeat: int = 3, samples: bool = False) -> tuple[Path, Path]:
+    """Measure, write simulator_chart.csv and draw simulator_chart.png in `out`; with
+    `samples`, also the scanline-sampling points of a 64x64 marble render (time per
+    instruction and error of `pentsim render --sample K` for K = 1, 2, 4, 8, 16)."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise PentsimError(f"cannot create the output directory {out}: {e.strerror}") from None
     rows = measure(workloads if workloads is not None else article_workloads(), configs,
                    repeat)
+    extra: list[Measurement] = []
+    if samples:
+        from pentsim.kernels.scene import Scene
+        from pentsim.render import sampling  # sampling imports this module
+
+        extra = sampling.chart_points(sampling.sample_sweep(Scene("marble", 64, 64),
+                                                            (1, 2, 4, 8, 16)), "marble 64x64")
     csv_path, png_path = out / "simulator_chart.csv", out / "simulator_chart.png"
     try:
-        write_csv(rows, csv_path)
-        draw(rows, png_path)
+        write_csv(rows + extra, csv_path)
+        draw(rows, png_path, extra=extra)
     except OSError as e:
         raise PentsimError(f"cannot write in {out}: {e.strerror}") from None
     return png_path, csv_path
@@ -381,7 +391,7 @@ def chart_simulator(out: Path, workloads: Sequence[Workload] | None = None,
 
 # ---- the command ------------------------------------------------------------------------------
 def _simulator_command(args: argparse.Namespace) -> int:
-    png, csv_path = chart_simulator(Path(args.out), repeat=args.repeat)
+    png, csv_path = chart_simulator(Path(args.out), repeat=args.repeat, samples=True)
     print(f"wrote {png}")
     print(f"wrote {csv_path} (the data the chart is drawn from)")
     return 0

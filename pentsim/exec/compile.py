@@ -845,9 +845,12 @@ def _build_fist(instr: Instr, row: Spec, ctx: Context) -> Op:
 
 def _build_fldcw(instr: Instr, row: Spec, ctx: Context) -> Op:
     st, nxt, get = ctx.state, _next(instr), reader(instr.operands[0], ctx)
+    loads = getattr(ctx.memory, "cw_loads", None)  # a traced run tells timing the new CW
 
     def fldcw() -> int:
         st.cw = (get() & 0x1F3F) | 0x0040  # reserved bits: 6 reads as 1, 15:13 and 7 as 0
+        if loads is not None:
+            loads.append(st.cw)
         return nxt
     return fldcw
 

@@ -56,9 +56,14 @@ class TraceRecord:
 class Trace:
     """The dynamic instruction stream of one call, stored compactly, read as records."""
 
-    def __init__(self, program: Program, steps: list[tuple[int, tuple, int]]):
+    def __init__(self, program: Program, steps: list[tuple[int, tuple, int]],
+                 start_cw: int = 0x037F, cw_loads: dict[int, int] | None = None):
         self.program = program
         self.steps = steps  # (instruction index, ((address, size, is_write), ...), next index)
+        # the x87 control word at the start and the steps whose FLDCW changed it: FDIV's
+        # clocks follow its precision control (timing reference §7)
+        self.start_cw = start_cw
+        self.cw_loads = cw_loads or {}
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -290,7 +295,10 @@ class Machine:
 
     def _run_traced(self, pc: int, limit: int) -> tuple[int, Trace]:
         ops, log = self.ops, self.memory.log  # type: ignore[attr-defined]
+        loads = self.memory.cw_loads  # type: ignore[attr-defined]
         steps: list[tuple[int, tuple, int]] = []
+        cw_at: dict[int, int] = {}
+        start_cw = self.state.cw
         append = steps.append
         i = pc
         try:
@@ -299,10 +307,12 @@ class Machine:
                 pc = ops[i]()
                 append((i, tuple(log), pc))
                 log.clear()
+                if loads:
+                    cw_at[len(steps) - 1] = loads.pop()
         except Halt:
             append((i, tuple(log), -1))
             log.clear()
-            return len(steps), Trace(self.program, steps)
+            return len(steps), Trace(self.program, steps, start_cw, cw_at)
         except ExecFault:
             self._pc = i
             raise

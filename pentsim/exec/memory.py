@@ -118,6 +118,7 @@ class TracingMemory(Memory):
     def __init__(self) -> None:
         super().__init__()
         self.log: list[tuple[int, int, bool]] = []
+        self.cw_loads: list[int] = []  # control words FLDCW loaded in the current step
 
     def read(self, address: int, size: int) -> int:
         self.log.append((address, size, False))

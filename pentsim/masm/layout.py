@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pentsim.isa import mnemonics
+from pentsim.isa import mnemonics, registers
 from pentsim.masm import ast
 from pentsim.masm.encode import encode
 from pentsim.masm.errors import MasmError, SourceLoc, did_you_mean
@@ -141,8 +141,10 @@ class _Layout:
         regions: list[str] = []
         for position, st in enumerate(self.statements):
             match st:
-                case ast.DotDirective(".data" | ".data?" | ".const"):
-                    current = self._segment("_DATA")
+                case ast.DotDirective(".data" | ".data?" | ".const" as name):
+                    # MASM's simplified segments: .DATA is _DATA, .DATA? _BSS, .CONST CONST
+                    current = self._segment({".data": "_DATA", ".data?": "_BSS",
+                                             ".const": "CONST"}[name])
                 case ast.DotDirective(".code"):
                     current = self._segment("_TEXT")
                 case ast.DotDirective():
@@ -210,6 +212,9 @@ class _Layout:
 
     def _define_label(self, name: str, item: _Item, loc: SourceLoc) -> None:
         key = name.lower()
+        if mnemonics.canonical(key) is not None or registers.lookup(key) is not None:
+            raise MasmError(f"{name} is a reserved word and cannot be a label", loc,
+                            "MASM reserves instruction and register names")
         if key in self.labels or key in self.equates:
             prev = self.labels.get(key)
             where = f" (first defined at {_loc(prev.statement)})" if prev else ""

@@ -216,6 +216,9 @@ def _address_registers(regs: list[tuple[Register, int]], loc: SourceLoc):
         prev = merged.get(reg.name)
         merged[reg.name] = (reg, scale + (prev[1] if prev else 0))
     terms = list(merged.values())
+    if len(terms) == 1 and terms[0][1] in (3, 5, 9):  # [ebx+ebx*2]: base + index*(n-1)
+        reg, scale = terms[0]
+        return reg, reg, scale - 1
     if len(terms) > 2:
         raise MasmError("an address can use at most two registers", loc)
     if not terms:

@@ -4,8 +4,8 @@ The asm (`asm/kernels/passes.asm`) runs scanline by scanline on the simulator; t
 16-bit pixels are decoded to a PNG. Then the image is compared with the exact numpy twin
 (`pentsim.reference.textures.render`: every pixel must match; a mismatch is a bug and
 makes the exit status 1) and with the float ideal (PSNR and max error in code units: the
-method's own error). No timing model runs. `add_parser` registers the subcommand on the
-`pentsim` command's subparsers.
+method's own error). No timing model runs unless --report or --sample asks for one.
+`add_parser` registers the subcommand on the `pentsim` command's subparsers.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from pentsim.kernels.harness import KernelMachine
 from pentsim.kernels.scene import MAX_SIZE, TEXTURES, Scene
 from pentsim.masm.errors import PentsimError, did_you_mean
 from pentsim.reference import textures
-from pentsim.render import image, lighting
+from pentsim.render import image, lighting, sampling
 from pentsim.render.metrics import compare
 
 MAX_OCTAVES = 10
@@ -37,7 +37,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description="Run the MMX texture passes of asm/kernels/passes.asm on the simulator, "
                     "scanline by scanline, write the 16-bit pixels as a PNG, and compare "
                     "them with the exact numpy twin (must be 0 pixels different) and with "
-                    "the float ideal (PSNR, max error in code units). No timing model runs.")
+                    "the float ideal (PSNR, max error in code units). No timing model runs unless "
+                    "--report or --sample asks for one.")
     p.add_argument("texture", metavar="TEXTURE", help="noise, fbm, wood or marble")
     p.add_argument("--size", default="256x256", metavar="WxH",
                    help=f"image size, each side 1..{MAX_SIZE} (default 256x256)")
@@ -62,6 +63,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--diff", metavar="FILE.png",
                    help=f"write |asm - reference| x{image.DIFF_GAIN} (against the ideal when "
                         "it is computed, else the twin)")
+    sampling.add_report_options(p)
     p.set_defaults(handler=run)
     return p
 
@@ -133,9 +135,10 @@ class Rendered:
 
 
 def render(scene: Scene, effect: int | None, reference: str,
-           progress: Progress | None = None) -> Rendered:
-    """Draw `scene` with the asm (lit with `effect` if given) and its references."""
-    machine = KernelMachine(scene.fmt)
+           progress: Progress | None = None, machine: KernelMachine | None = None) -> Rendered:
+    """Draw `scene` with the asm (lit with `effect` if given) and its references; a traced
+    `machine` (from `sampling.report_machine`) times it as it draws."""
+    machine = machine or KernelMachine(scene.fmt)
     result, turb = machine.render(scene, progress, with_turbulence=effect == 2)
     if progress is not None:
         progress.close()
@@ -167,10 +170,11 @@ def _ideal(scene: Scene, effect: int | None) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     scene = scene_from_args(args)
+    timed = sampling.report_machine(args, scene)  # None unless a report is asked for
     effect = None if args.lighting == "none" else int(args.lighting)
     label = f"pentsim render {scene.texture} {scene.width}x{scene.height}"
     out = args.out or f"{scene.texture}.png"
-    done = render(scene, effect, args.reference, Progress(label))
+    done = render(scene, effect, args.reference, Progress(label), timed)
     image.write_png(out, image.to_rgb888(done.pixels, scene.fmt))
     n = scene.width * scene.height
     print(f"{out}: {_describe(scene, effect)}")
@@ -191,6 +195,7 @@ def run(args: argparse.Namespace) -> int:
         if against is None:
             raise PentsimError("--diff needs a reference (--reference exact, ideal or both)")
         image.write_png(args.diff, image.difference(done.pixels, against, scene.fmt))
+    sampling.report_render(timed)
     return status
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from pentsim.exec.machine import Trace
 from pentsim.isa.mnemonics import MMX
+from pentsim.isa.timing_classes import timing_class
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
 from pentsim.timing.branch import P5Predictor, PmmxPredictor
@@ -33,6 +34,8 @@ _FXCH_PARTNERS = {"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom
                   "fdivrp"}
 _CONDITIONAL = {"jcc", "loop", "jecxz"}
 _UNKNOWN = object()  # not yet in the pair-decision cache
+_FDIV = frozenset({"fdiv", "fdivr", "fdivp", "fdivrp"})
+_PRECISION = {0: 24, 1: 64, 2: 53, 3: 64}  # x87 PC field -> significand bits (01 reserved)
 _DECODE_DETAIL = {"I-cache miss": "code cache miss: line fetched before decode",
                   "prefix decode": "66h/67h or other prefix decode clocks",
                   "decode": "decoder: long instruction or FIFO refill"}
@@ -73,6 +76,7 @@ class P55CModel:
                        (s.instr.address + s.length - 1) >> 5, s.length) for s in self.info]
         self.pair_cache: dict[tuple[int, int], str | None] = {}
         self.slot_stalls: list[list[Stall]] = [[], []]
+        self.fdiv_classes: dict = {}
         self.duration_cache: dict[tuple[int, int], int] = {}
         # registers each instruction writes -> whether as a stack op (no AGI on ESP after it)
         self.written = [{reg: s.stack_writer and reg == "esp" for reg in s.writes}
@@ -83,6 +87,8 @@ class P55CModel:
         steps, info = trace.steps, self.info
         timeline = Timeline(self.name, self.opt.cpu)
         self._reset_run()
+        self.precision = _PRECISION[(trace.start_cw >> 8) & 3]
+        self.cw_loads = trace.cw_loads
         n, k = len(steps), 0
         cache, p55c = self.pair_cache, self.opt.p55c
         append = timeline.records.append
@@ -494,6 +500,8 @@ class P55CModel:
             index, _, nxt = steps[member]
             s = self.info[index]
             self.issued.append(start)
+            if member in self.cw_loads:  # FLDCW: a new precision for later FDIVs
+                self.precision = _PRECISION[(self.cw_loads[member] >> 8) & 3]
             if p54c:
                 self.seen.add(index)
             if s.writes:
@@ -531,6 +539,8 @@ class P55CModel:
 
     def _commit_fp(self, s: StaticInfo, start: int) -> None:
         tc = s.tc
+        if s.instr.mnemonic in _FDIV:  # 19/33/39 clocks by the precision in force [A00 §28.2]
+            tc = self._fdiv_class(s)
         if self.on["x87.latency"]:
             self.fp_free = start + max(1, tc.clocks - tc.fp_overlap)
             if s.instr.mnemonic not in ("fnstsw", "fstsw", "fnstcw", "fstcw", "fldcw"):
@@ -541,7 +551,7 @@ class P55CModel:
         if s.instr.mnemonic in ("fmul", "fmulp"):
             self.last_fmul = start
         if s.instr.mnemonic in ("fninit", "finit"):
-            self.top = 0
+            self.top, self.precision = 0, 64
             return
         if s.instr.mnemonic == "fxch":
             a, b = self.top & 7, (self.top + s.fp_reads[1]) & 7
@@ -551,6 +561,12 @@ class P55CModel:
         for i in s.fp_writes:
             self.fp_ready[(self.top + i) & 7] = start + tc.clocks
         self.top = (self.top + s.fp_pop) & 7
+
+    def _fdiv_class(self, s: StaticInfo):
+        key = (s.instr.index, self.precision)
+        if key not in self.fdiv_classes:
+            self.fdiv_classes[key] = timing_class(s.instr, self.precision)
+        return self.fdiv_classes[key]
 
     def _branch(self, s: StaticInfo, nxt: int, pipe: str) -> int:
         """Predict, update, and return the penalty of a mispredicted control transfer."""

@@ -104,6 +104,8 @@ def test_user_mistakes_are_pentsim_errors(tmp_path):
         sim.chart_simulator(blocker / "sub", tiny, repeat=1)
 
 
-def test_sample_hook_is_reserved():
-    with pytest.raises(NotImplementedError):
-        sim.sample_points([sim.ScanlineCost(100, 50, 1e-3)], [2])
+def test_sample_points_extrapolate_from_every_kth_scanline():
+    # Identical scanlines: any rate extrapolates exactly; K = 1 is the measurement itself.
+    costs = [sim.ScanlineCost(100, 50, 1e-3)] * 8
+    points = sim.sample_points(costs, [1, 2, 4])
+    assert [round(p.error_pct, 9) for p in points] == [0.0, 0.0, 0.0]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from pentsim.masm import assemble_text, parse_text
+from pentsim.masm import MasmError, assemble_text, parse_text
 from pentsim.masm import ast as A
 from pentsim.masm.layout import BASE, PAGE
 
@@ -123,3 +123,19 @@ def test_branch_relaxation_grows_only_far_jumps():
     p = _program(code=f"top:\n jnz near_\n jnz far_\nnear_:\n{far}\nfar_:\n jmp top")
     lengths = [i.length for i in p.instructions[:2]] + [p.instructions[-2].length]
     assert lengths == [2, 6, 5]  # short Jcc, near Jcc (0F 8x rel32), near JMP (E9 rel32)
+
+
+def test_simplified_segments_as_masm_names_them():
+    p = assemble_text(".DATA?\nb DD ?\n.CONST\nc DD 1\n.DATA\na DD 2\n.CODE\nf PROC\n ret\n"
+                      "f ENDP\nEND\n")
+    assert [s.name for s in p.segments] == ["_BSS", "CONST", "_DATA", "_TEXT"]
+
+
+def test_reserved_words_are_not_labels():
+    with pytest.raises(MasmError, match="nop is a reserved word"):
+        assemble_text(".CODE\nnop:\n ret\nEND\n")
+
+
+def test_same_register_as_base_and_index():
+    (op,) = _ops("lea ecx, [ebx+ebx*2]")[1:]
+    assert (op.base.name, op.index.name, op.scale) == ("ebx", "ebx", 2)

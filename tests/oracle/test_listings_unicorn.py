@@ -90,14 +90,26 @@ LISTINGS = {
 
 
 # Programs with their own unicorn comparison, and modules INCLUDEd by one (no END).
-COVERED_ELSEWHERE = {"asm/kernels/passes.asm": "tests/kernels/test_unicorn.py"}
+COVERED_ELSEWHERE = {"asm/kernels/passes.asm": "tests/kernels/test_unicorn.py",
+                     "asm/kernels/variants/variants.asm": "tests/kernels/test_variants.py"}
+
+
+def _ends(path: Path, seen: tuple[Path, ...] = ()) -> bool:
+    """The file has an END, or INCLUDEs (at any depth) a file that has one."""
+    text = path.read_text(encoding="latin-1")
+    if re.search(r"^\s*END(\s|;|$)", text, re.IGNORECASE | re.MULTILINE):
+        return True
+    for name in re.findall(r"^\s*INCLUDE\s+(\S+)", text, re.IGNORECASE | re.MULTILINE):
+        inc = (path.parent / name).resolve()
+        if inc not in seen and inc.is_file() and _ends(inc, (*seen, inc)):
+            return True
+    return False
 
 
 def _runnable(path: Path) -> bool:
-    """A program has an END or is INCLUDEd by nothing; a module for INCLUDE has neither."""
-    has_end = re.search(r"^\s*END(\s|;|$)", path.read_text(encoding="latin-1"),
-                        re.IGNORECASE | re.MULTILINE) is not None
-    return has_end or not includers(path)
+    """A program ends (itself or through what it INCLUDEs) or is INCLUDEd by nothing; a
+    module meant for INCLUDE does neither."""
+    return _ends(path) or not includers(path)
 
 
 def test_every_runnable_listing_is_covered():

@@ -943,8 +943,6 @@ def test_x87_latency__fdiv_overlaps_integer_but_only_two_clocks_of_fp():
     assert r.gap(3, 4) == 37
 
 
-@pytest.mark.xfail(strict=True, reason="rule missing: FDIV always takes 39 clocks; the "
-                   "precision-control bits of the x87 control word are not read")
 def test_x87_latency__fdiv_follows_precision_control():
     # §7: FDIV 19/33/39 clocks for 24/53/64-bit precision (CW bits 8-9). With cw24 loaded
     # the next FP instruction can start at 19 - 2 = 17 after the FDIV.
