@@ -282,17 +282,23 @@ FIGURES: dict[str, Callable[[Path], Path]] = {
 }
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def draw_figures(figures: dict[str, Callable[[Path], Path]], description: str,
+                 argv: list[str] | None = None) -> int:
+    """The figure scripts' command line: --out DIR, --only NAME…; prints what it wrote."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--out", type=Path, default=ROOT / "docs",
                         help="directory for the PNGs (default docs/)")
-    parser.add_argument("--only", nargs="+", choices=sorted(FIGURES), metavar="NAME",
-                        help="draw only these: " + ", ".join(FIGURES))
+    parser.add_argument("--only", nargs="+", choices=sorted(figures), metavar="NAME",
+                        help="draw only these: " + ", ".join(figures))
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    for name in args.only or FIGURES:
-        print(f"wrote {FIGURES[name](args.out)}")
+    for name in args.only or figures:
+        print(f"wrote {figures[name](args.out)}")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return draw_figures(FIGURES, __doc__.splitlines()[0], argv)
 
 
 if __name__ == "__main__":

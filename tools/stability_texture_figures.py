@@ -7,7 +7,6 @@ asserts the same breaking points).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -18,8 +17,8 @@ from pentsim.charts import pyplot
 from pentsim.charts import stability_textures as st
 from pentsim.kernels.harness import KernelMachine, load_passes
 from pentsim.render.image import to_rgb888
+from tools.stability_figures import draw_figures
 
-ROOT = Path(__file__).resolve().parents[1]
 OK, SILENT, WILD, NAMED = "#2ca02c", "#ff7f0e", "#d62728", "#1f77b4"
 FIXED = "#7f7f7f"
 
@@ -210,16 +209,7 @@ FIGURES: dict[str, Callable[[Path], Path]] = {
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=ROOT / "docs",
-                        help="directory for the PNGs (default docs/)")
-    parser.add_argument("--only", nargs="+", choices=sorted(FIGURES), metavar="NAME",
-                        help="draw only these: " + ", ".join(FIGURES))
-    args = parser.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
-    for name in args.only or FIGURES:
-        print(f"wrote {FIGURES[name](args.out)}")
-    return 0
+    return draw_figures(FIGURES, __doc__.splitlines()[0], argv)
 
 
 if __name__ == "__main__":
