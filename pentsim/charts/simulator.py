@@ -39,7 +39,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from pentsim import load
-from pentsim.exec.machine import Machine
+from pentsim.exec.machine import BUFFER_BASE, Machine
 from pentsim.listings import asm_root
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
@@ -54,13 +54,16 @@ CSV_COLUMNS = ("config", "model", "disabled", "workload", "instructions", "clock
 
 
 class Workload(NamedTuple):
-    """One call to time: `program`'s `entry` with cdecl `args`, after writing `memory`."""
+    """One call to time: `program`'s `entry` with cdecl `args`, after writing `memory`,
+    with `buffers` (name, bytes) mapped first, in order, from `BUFFER_BASE` page by page
+    (so an argument can point into the first one at BUFFER_BASE)."""
 
     name: str
     program: Program
     entry: str | None = None
     args: tuple[int, ...] = ()
     memory: Mapping[str, bytes] = {}
+    buffers: tuple[tuple[str, int], ...] = ()
 
 
 def _dword(value: int) -> bytes:
@@ -89,6 +92,26 @@ def article_workloads(root: Path | None = None) -> list[Workload]:
         Workload("fast_ftol_call", load(article / "fast_ftol_call.asm"), "fast_ftol_call"),
         Workload("perspective_setup (64 iter)", load(kernels / "perspective_setup.asm"),
                  "perspective_setup", memory={"n_iter": _dword(64)}),
+    ]
+
+
+def texture_workloads() -> list[Workload]:
+    """The texture passes of Listings 1-2 on one 220-pixel scanline, 3 octaves, 565 tables,
+    the screen row a harness buffer (the first, at BUFFER_BASE)."""
+    from pentsim.kernels.harness import load_passes
+    from pentsim.kernels.tables import tables
+
+    program, table_bytes = load_passes(), tables("565").symbols()
+    fixed = lambda texels: round(texels * (1 << 22)) & 0xFFFFFFFF  # noqa: E731 - 10.22
+    common = (fixed(-1.5), fixed(0.6), fixed(1 / 80), fixed(1 / 320), 220, BUFFER_BASE, 3)
+    screen = (("screen", 2 * 256),)
+    return [
+        Workload("woodPassMMX sqrt (220 px, 3 oct)", program, "woodPassMMX", (*common, 0),
+                 table_bytes, screen),
+        Workload("woodPassMMX linear (220 px, 3 oct)", program, "woodPassMMX", (*common, 1),
+                 table_bytes, screen),
+        Workload("marblePassMMX (220 px, 3 oct)", program, "marblePassMMX", common,
+                 table_bytes, screen),
     ]
 
 
@@ -145,6 +168,8 @@ def _timed(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[float, An
 
 def _machine(w: Workload, trace: bool) -> Machine:
     machine = Machine(w.program, trace=trace)
+    for name, size in w.buffers:
+        machine.add_buffer(name, size)
     for where, data in w.memory.items():
         machine.write(where, data)
     return machine
@@ -344,7 +369,7 @@ def _draw_points(ax, totals: Sequence[Measurement]) -> None:
     front = pareto_front(totals)
     ax.plot([r.us_per_instr for r in front], [r.plotted_error for r in front], color="k",
             lw=1, ls="--", drawstyle="steps-post", zorder=2,
-            label="Pareto front: " + ", ".join(r.config.name for r in front))
+            label=f"Pareto front ({len(front)} configurations; names in the CSV)")
 
 
 def _draw_ablations(ax, totals: Sequence[Measurement]) -> None:
@@ -371,8 +396,8 @@ def chart_simulator(out: Path, workloads: Sequence[Workload] | None = None,
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise PentsimError(f"cannot create the output directory {out}: {e.strerror}") from None
-    rows = measure(workloads if workloads is not None else article_workloads(), configs,
-                   repeat)
+    rows = measure(workloads if workloads is not None else
+                   article_workloads() + texture_workloads(), configs, repeat)
     extra: list[Measurement] = []
     if samples:
         from pentsim.kernels.scene import Scene
@@ -383,7 +408,8 @@ def chart_simulator(out: Path, workloads: Sequence[Workload] | None = None,
     csv_path, png_path = out / "simulator_chart.csv", out / "simulator_chart.png"
     try:
         write_csv(rows + extra, csv_path)
-        draw(rows, png_path, extra=extra)
+        draw(rows, png_path, extra=extra,
+             extra_label="full, 1 in K scanlines timed (marble 64x64, K = 1-16)")
     except OSError as e:
         raise PentsimError(f"cannot write in {out}: {e.strerror}") from None
     return png_path, csv_path

@@ -109,3 +109,12 @@ def test_sample_points_extrapolate_from_every_kth_scanline():
     costs = [sim.ScanlineCost(100, 50, 1e-3)] * 8
     points = sim.sample_points(costs, [1, 2, 4])
     assert [round(p.error_pct, 9) for p in points] == [0.0, 0.0, 0.0]
+
+
+def test_texture_pass_workloads_draw_their_scanline():
+    # Each pass writes its 220 pixels into the screen buffer the workload maps first.
+    for w in sim.texture_workloads():
+        machine = sim._machine(w, trace=False)
+        assert machine.call(w.entry, args=w.args).steps > 10_000
+        pixels = machine.read("screen", 2 * 220)
+        assert any(pixels), w.name
