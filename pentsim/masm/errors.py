@@ -10,7 +10,6 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 from dataclasses import dataclass
-from pathlib import Path
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,12 +73,3 @@ def did_you_mean(word: str, candidates: Iterable[str]) -> str:
     """A 'did you mean' hint, or '' when nothing is close."""
     matches = close_matches(word, candidates)
     return f"did you mean {', '.join(matches)}?" if matches else ""
-
-
-def line_text(path: str | Path, line: int, cache: dict[str, list[str]] | None = None) -> str:
-    """The text of `line` in `path` ('' if it cannot be read), for error carets."""
-    try:
-        lines = (cache or {}).get(str(path)) or Path(path).read_text(errors="replace").splitlines()
-    except OSError:
-        return ""
-    return lines[line - 1] if 0 < line <= len(lines) else ""

@@ -10,7 +10,7 @@ operand is (register, immediate, memory or branch target). MASM's implied x87 op
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from pentsim.isa import registers
 from pentsim.isa.registers import Register
@@ -279,10 +279,6 @@ def expand_implied(mnemonic: str, ops: list) -> tuple[str, list]:
     if mnemonic == "ret" and len(ops) == 1 and isinstance(ops[0], Imm) and ops[0].value == 0:
         return mnemonic, []
     return mnemonic, ops
-
-
-def with_size(mem: Mem, size: int) -> Mem:
-    return replace(mem, size=size)
 
 
 # ---- data initialisers ---------------------------------------------------------------

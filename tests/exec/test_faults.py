@@ -96,3 +96,15 @@ def test_cli_fault_is_a_message_with_exit_2(tmp_path, capsys):
     assert main(["run", str(path)]) == 2
     err = capsys.readouterr().err
     assert "fault: #DE" in err and "Traceback" not in err
+
+
+def test_trace_records_mmx_x87_transitions_and_branches():
+    run = _program("    pxor mm0, mm0\n    emms\n    fld val\n    fstp out\n    movd mm1, eax\n"
+                   "    emms\n    mov ecx, 2\nagain:\n    dec ecx\n    jnz again").run(trace=True)
+    steps = [r.instr.mnemonic for r in run.trace]
+    first_fld, first_movd = steps.index("fld"), steps.index("movd")
+    assert run.trace.transitions() == [(first_fld, "mmx", "x87"), (first_movd, "x87", "mmx")]
+    jumps = [r.taken for r in run.trace if r.instr.mnemonic == "jne"]
+    assert jumps == [True, False]
+    (fstp,) = [r for r in run.trace if r.instr.mnemonic == "fstp"]
+    assert [(a.size, a.write) for a in fstp.accesses] == [(4, True)]
