@@ -46,13 +46,10 @@ def _status(c: st.OverrunCase) -> tuple[str, str]:
 
 def overrun_figure(out: Path) -> Path:
     plt = pyplot()
-    today, proposed = load_passes(), st.isolated_program()
-    rows = [("marblePassMMX, passes.asm today", st.overrun_sweep(OVERRUN_SIZES, "marble", today)),
-            ("turbulencePassMMX (fbm), today", st.overrun_sweep(OVERRUN_SIZES, "fbm", today)),
-            ("marblePassMMX, turbulenceBuf in\nits own segment (proposed)",
-             st.overrun_sweep(OVERRUN_SIZES, "marble", proposed))]
-    if st.turbulence_isolated(today):
-        rows = rows[2:]  # the change is in: today is the proposed layout
+    program = load_passes()
+    rows = [(f"{entry}, turbulenceBuf\nalone in _BSS",
+             st.overrun_sweep(OVERRUN_SIZES, texture, program))
+            for texture, entry in (("marble", "marblePassMMX"), ("fbm", "turbulencePassMMX"))]
     fig = plt.figure(figsize=(15, 7.6))
     grid = fig.add_gridspec(2, 1, height_ratios=(1.2, 1))
     ax, mem = fig.add_subplot(grid[0]), fig.add_subplot(grid[1])
@@ -70,24 +67,24 @@ def overrun_figure(out: Path) -> Path:
     ax.set_xlabel("Num_Pix (alignPixNum = (Num_Pix + 3) & 0FFFCh, an unsigned __int16)")
     first = st.first_fault(rows[-1][1])
     ax.set_title(f"Num_Pix past the 1024-word turbulenceBuf: first fault naming turbulenceBuf "
-                 f"at Num_Pix = {first} (alignPixNum 1028) in the proposed layout; today the "
-                 "overrun\nwrites into the variables after it, and either faults later through "
-                 "a corrupted z_buffer pointer or returns with SIMD_Octave's constants "
-                 "overwritten", fontsize=9)
+                 f"at Num_Pix = {first} (alignPixNum 1028): turbulenceBuf is alone in its "
+                 "segment,\nso the memset's first word past it faults (inside _DATA the "
+                 "overrun silently overwrote z_buffer and SIMD_Octave's constants)",
+                 fontsize=9)
     handles = [plt.Rectangle((0, 0), 1, 1, color=c, alpha=0.75) for c in (OK, SILENT, WILD,
                                                                           NAMED)]
     ax.legend(handles, ["ok (matches the twin)", "returned: neighbours silently overwritten",
                         "neighbours overwritten, then a fault at an unrelated address",
                         "fault names turbulenceBuf+0x800"],
               fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.32), ncol=4)
-    _memory_map(mem, today)
+    _memory_map(mem, program)
     fig.tight_layout()
     return _save(fig, out, "turbulence_overrun")
 
 
 def _memory_map(ax, program) -> None:
-    """What lies after turbulenceBuf in _DATA today, and how far each Num_Pix's memset
-    reaches (2 * alignPixNum bytes from its start)."""
+    """What lies after turbulenceBuf (nothing mapped, when it is alone in its segment), and
+    how far each Num_Pix's memset reaches (2 * alignPixNum bytes from its start)."""
     symbols = sorted((s for s in program.symbols.values() if s.kind == "data"),
                      key=lambda s: s.value)
     turb = next(s for s in symbols if s.name == "turbulenceBuf")
@@ -103,12 +100,11 @@ def _memory_map(ax, program) -> None:
         reach = 2 * st.align_pix(n) - st.TURB_BYTES
         ax.axvline(reach, color=colour, lw=1.5, ls="--", label=f"Num_Pix {n}: memset and "
                    f"SIMD_Octave write {reach} bytes past the end")
-    ax.set(xlim=(-4, 0x90), ylim=(-0.6, 0.9), yticks=[],
-           xlabel="bytes past the end of turbulenceBuf (passes.asm's _DATA today)",
-           title="what an overrun writes today: z_buffer (then the Z-buffer path follows its "
-                 "garbage pointer), z_start, dz, and SIMD_Octave's constants and gradTable")
-    if st.turbulence_isolated(program):
-        ax.set_title("turbulenceBuf is alone in its segment: nothing follows it")
+    title = "turbulenceBuf is alone in its segment: nothing follows it, so the first byte " \
+        "past it faults" if st.turbulence_isolated(program) else \
+        "what an overrun writes: the variables that follow turbulenceBuf"
+    ax.set(xlim=(-4, 0x90), ylim=(-0.6, 0.9), yticks=[], title=title,
+           xlabel="bytes past the end of turbulenceBuf")
     ax.legend(fontsize=7, loc="upper right")
 
 

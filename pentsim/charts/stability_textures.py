@@ -10,13 +10,12 @@ docs/stability_octave_overflow.png from these functions.
 clears `alignPixNum = (Num_Pix + 3) & 0xFFFFFFFC` words of it (kept to 16 bits: its type is
 unsigned __int16). From Num_Pix = 1025 (alignPixNum 1028) the memset, SIMD_Octave and the
 texture routine write past the end. pentsim faults on any access outside every memory
-region, but in passes.asm turbulenceBuf sits inside the _DATA segment, followed by z_buffer,
-z_start, dz, then SIMD_Octave's constants and tables: the overrun lands in them without a
-fault (`overrun_case` lists what it changed). A colour word written over z_buffer then
-sends scanlineOut into the Z-buffer template with a wild pointer, which faults far away,
-naming some unrelated symbol. `isolated_passes_source` is the fix proposed for passes.asm:
-turbulenceBuf alone in a segment of its own, so the first word past it is unmapped and the
-memset's MOVQ faults there, naming turbulenceBuf+0x800.
+region; passes.asm keeps turbulenceBuf alone in its own segment (_BSS, where MSVC puts such
+a static), so the first word past it is unmapped and the memset's MOVQ faults there, naming
+turbulenceBuf+0x800. (When it sat inside _DATA, followed by z_buffer, z_start, dz and
+SIMD_Octave's constants, the overrun landed in them without a fault, and a colour word over
+z_buffer sent scanlineOut into the Z-buffer template with a wild pointer; `overrun_case`
+still lists anything an overrun changes, so a layout that regresses shows it.)
 
 **Octave sums.** octave_quad.inc adds each octave into the buffer with PADDW, which wraps
 (PADDSW would saturate at 7FFFh, PADDUSW at FFFFh). Octave o adds |n| >> (5 + o) with
@@ -68,30 +67,8 @@ def align_pix(num_pix: int) -> int:
     return (int(num_pix) + 3) & 0xFFFC
 
 
-# ---- programs: the proposed layout and the amplitude variants --------------------------------
-_TURB_LINE = re.compile(r"^turbulenceBuf\s+DW\s+TURB_WORDS\s+DUP\(0\).*\n", re.M)
-_PAD_LINE = re.compile(r"^passPad\s+DD\s.*\n", re.M)
-ISOLATED_HEADER = "_BSS SEGMENT DWORD USE32 PUBLIC 'BSS' ; alone in its segment: an overrun faults"
+# ---- programs: the amplitude variants -----------------------------------------------------
 _SHIFT_LINE = re.compile(r"^(\s+mov\s+DWORD PTR octShift, )5(\s*)$", re.M)
-
-
-def isolated_passes_source(text: str) -> str:
-    """passes.asm with turbulenceBuf moved out of .DATA into a segment of its own, the
-    change proposed for the repository: pentsim maps each segment on its own 4 KiB pages and
-    a segment's region ends with its last item, so the word after turbulenceBuf is unmapped.
-    `_BSS` is where MSVC puts a zero-initialised static such as Listing 1's; the block goes
-    after passPad, the last item of passes.asm's own .DATA."""
-    turb = _TURB_LINE.search(text)
-    if turb is None:
-        raise PentsimError("passes.asm no longer has the turbulenceBuf line the proposed "
-                           "change moves")
-    text = text[:turb.start()] + text[turb.end():]
-    pad = _PAD_LINE.search(text)
-    if pad is None:
-        raise PentsimError("passes.asm no longer has the passPad line the proposed change "
-                           "follows")
-    block = f"\n{ISOLATED_HEADER}\n{turb.group(0)}_BSS ENDS\n"
-    return text[:pad.end()] + block + text[pad.end():]
 
 
 def turbulence_isolated(program: Program) -> bool:
@@ -127,16 +104,6 @@ def _variant(name: str, patches: dict[str, object]) -> Program:
             path = root / relative
             path.write_text(patch(path.read_text()))  # type: ignore[operator]
     return assemble(root / "kernels" / "passes.asm")
-
-
-@cache
-def isolated_program() -> Program:
-    """passes.asm with turbulenceBuf in its own segment: the repository's own file once the
-    proposed change is in it, else a copy with `isolated_passes_source` applied."""
-    program = load_passes()
-    if turbulence_isolated(program):
-        return program
-    return _variant("isolated", {"kernels/passes.asm": isolated_passes_source})
 
 
 def gain_source(text: str, start_shift: int) -> str:
@@ -408,7 +375,7 @@ def wrapped_marble(bias: int, width: int = 192, height: int = 48, octaves: int =
 __all__ = [
     "DESIGN_SHIFT", "NOISE_MAX", "STRIP_ROWS", "STRIP_SCENE", "TEXTURE_CLAMP", "TURB_BYTES",
     "TURB_WORDS", "OctaveSums", "OverrunCase", "WrapProbe", "align_pix", "first_fault",
-    "gain_image", "gain_program", "gain_source", "isolated_passes_source",
-    "isolated_program", "octave_sums", "overrun_case", "overrun_sweep", "sum_bound",
-    "turbulence_isolated", "twin_octave", "wrap_probe", "wrapped_marble",
+    "gain_image", "gain_program", "gain_source", "octave_sums", "overrun_case",
+    "overrun_sweep", "sum_bound", "turbulence_isolated", "twin_octave", "wrap_probe",
+    "wrapped_marble",
 ]
