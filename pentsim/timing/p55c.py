@@ -4,7 +4,7 @@ In-order, two pipes in lockstep (timing reference §2.1): each issue slot takes 
 instruction for U and, when every pairing rule allows, the one after it for V; the slot
 starts when its instructions are decoded, their operands are ready and nothing else blocks
 them, and it lasts as long as its slower half (or the imperfect-pairing matrix says). The
-rules are methods named after `options.RULES`; each checks `self.opt.on(name)` so that any
+rules are methods named after `options.RULES`; each checks `self.on[name]` so that any
 one can be switched off for ablation.
 
 Not modelled (the reference gives no usable rule, or the listings do not need it): the L2
@@ -86,9 +86,7 @@ class P55CModel:
     def run(self, trace: Trace) -> Timeline:
         steps, info = trace.steps, self.info
         timeline = Timeline(self.name, self.opt.cpu)
-        self._reset_run()
-        self.precision = _PRECISION[(trace.start_cw >> 8) & 3]
-        self.cw_loads = trace.cw_loads
+        self._reset_run(trace)
         n, k = len(steps), 0
         cache, p55c = self.pair_cache, self.opt.p55c
         append = timeline.records.append
@@ -125,8 +123,10 @@ class P55CModel:
         timeline.end = self.clock
         return timeline
 
-    def _reset_run(self) -> None:
+    def _reset_run(self, trace: Trace) -> None:
         self.clock = 0  # earliest start of the next slot
+        self.precision = _PRECISION[(trace.start_cw >> 8) & 3]  # x87 PC: FDIV's clocks
+        self.cw_loads = trace.cw_loads  # step -> control word its FLDCW loaded
         # register -> (clock its value is ready, line of its writer): the end of its slot
         self.ready: dict[str, tuple[int, int]] = {}
         # the registers whose value is ready later than that (MMX multiply results)
