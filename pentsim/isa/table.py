@@ -3,9 +3,9 @@
 A row says what family the instruction belongs to, which semantic template executes it
 (`kind`: the interpreter has one builder per kind, see `exec/compile.py`), the pure function
 that computes its result (from `alu`, `mmx_ops` or `f80`), how it treats its operands
-(`dst`: read-write, write-only or read-only), which registers and flags it touches besides
-its operands, and a `timing` slot that the timing model fills (pairing class, unit,
-latency).
+(`dst`: read-write, write-only or read-only), and which registers and flags it touches
+besides its operands. How it behaves in the pipes (pairing class, unit, latency) is the
+timing model's business: `pentsim/timing/classes.py`.
 
 A new instruction is one row here (plus its pure function if it computes something new).
 """
@@ -46,7 +46,6 @@ class Spec:
     implicit_reads: tuple[str, ...] = ()
     implicit_writes: tuple[str, ...] = ()
     extra: dict = field(default_factory=dict)  # kind-specific constants (a condition, a size)
-    timing: object | None = None  # filled by the timing model
 
     @property
     def family(self) -> Family:

@@ -17,11 +17,11 @@ from __future__ import annotations
 
 from pentsim.exec.machine import Trace
 from pentsim.isa.mnemonics import MMX
-from pentsim.isa.timing_classes import timing_class
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
 from pentsim.timing.branch import P5Predictor, PmmxPredictor
 from pentsim.timing.cache import Cache
+from pentsim.timing.classes import timing_class
 from pentsim.timing.options import RULES, Options
 from pentsim.timing.static import StaticInfo, static_table
 from pentsim.timing.timeline import Stall, Timeline

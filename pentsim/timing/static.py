@@ -9,11 +9,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pentsim.isa.effects import effects
 from pentsim.isa.mnemonics import FAMILY
 from pentsim.isa.table import spec
-from pentsim.isa.timing_classes import TimingClass, timing_class, with_clocks
 from pentsim.masm.program import Imm, Instr, Mem, Program, Reg
+from pentsim.timing.classes import TimingClass, timing_class, with_clocks
+from pentsim.timing.effects import effects
 from pentsim.timing.options import Options
 
 _SEGMENT_PREFIXES = {0x26, 0x2E, 0x36, 0x3E, 0x64, 0x65}
