@@ -15,6 +15,7 @@ import numpy as np
 
 from pentsim.charts import pyplot
 from pentsim.charts import stability_textures as st
+from pentsim.kernels import registry
 from pentsim.kernels.harness import KernelMachine, load_passes
 from pentsim.render.image import to_rgb888
 from tools.stability_figures import draw_figures
@@ -47,9 +48,9 @@ def _status(c: st.OverrunCase) -> tuple[str, str]:
 def overrun_figure(out: Path) -> Path:
     plt = pyplot()
     program = load_passes()
-    rows = [(f"{entry}, turbulenceBuf\nalone in _BSS",
+    rows = [(f"{registry.texture(texture).pass_entry(False)}, turbulenceBuf\nalone in _BSS",
              st.overrun_sweep(OVERRUN_SIZES, texture, program))
-            for texture, entry in (("marble", "marblePassMMX"), ("fbm", "turbulencePassMMX"))]
+            for texture in ("marble", "fbm")]
     fig = plt.figure(figsize=(15, 7.6))
     grid = fig.add_gridspec(2, 1, height_ratios=(1.2, 1))
     ax, mem = fig.add_subplot(grid[0]), fig.add_subplot(grid[1])

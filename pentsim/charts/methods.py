@@ -68,6 +68,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pentsim.kernels import registry
 from pentsim.kernels.cycles import CallTimer, ClockBench
 from pentsim.kernels.harness import KernelMachine, load_passes
 from pentsim.kernels.scene import MAX_PERSPECTIVE_SPAN, Scene, Span
@@ -133,7 +134,7 @@ class Variant:
     def name(self) -> str:
         if self.family == FTOL_FAMILY:
             return self.method
-        tex = f"wood-{self.wood}" if self.texture == "wood" else self.texture
+        tex = f"{self.texture}-{self.wood}" if self.wood else self.texture
         return f"{tex}-{self.method}-{self.octaves}oct"
 
     @property
@@ -189,27 +190,25 @@ def _converged(texture: str, wood: str, perspective: bool, width: int, height: i
     return textures.ideal_render(_scene(v, width, height, fmt, REFERENCE_OCTAVES))
 
 
-def _entry(texture: str, kind: str) -> str:
-    base = "woodPass" if texture == "wood" else "marblePass"
-    return f"{base}{kind}MMX"
-
-
 def row_calls(v: Variant, scene: Scene, y: int) -> list[Call]:
-    """The pass calls that draw row y of `scene` with variant `v`."""
+    """The pass calls that draw row y of `scene` with variant `v` (the entries: the
+    scene's registry row)."""
+    passes = scene.kind.passes
     if v.method in ("average", "every"):
-        kind, program = ("", "passes") if v.method == "average" else ("Every", "variants")
-        return [Call(_entry(v.texture, kind), program, tuple(s.args(False)), s.x0, s.n)
+        mode, program = (registry.FLAT, "passes") if v.method == "average" else \
+            (registry.EVERY, "variants")
+        return [Call(passes[mode], program, tuple(s.args(False)), s.x0, s.n)
                 for s in scene.row_spans(y)]
     if v.method == "affine" or v.method.startswith("resetup"):
         length = None if v.method == "affine" else int(v.method[len("resetup"):])
-        return [Call(_entry(v.texture, ""), "passes", tuple(s.args(False)), s.x0, s.n)
+        return [Call(passes[registry.FLAT], "passes", tuple(s.args(False)), s.x0, s.n)
                 for s in twin.affine_spans(scene, y, length)]
     if v.method == "quadratic":
-        return [Call(_entry(v.texture, "Persp"), "passes", tuple(s.args(True)), s.x0, s.n)
+        return [Call(passes[registry.PERSPECTIVE], "passes", tuple(s.args(True)), s.x0, s.n)
                 for s in scene.row_spans(y)]
     if v.method == "divide":
         step = MAX_PERSPECTIVE_SPAN
-        return [Call(_entry(v.texture, "Divide"), "variants", None, x0,
+        return [Call(passes[registry.DIVIDE], "variants", None, x0,
                      min(step, scene.width - x0), twin.divide_params(scene, y, x0))
                 for x0 in range(0, scene.width, step)]
     raise PentsimError(f"unknown method {v.method}")
@@ -227,9 +226,10 @@ def twin_row(v: Variant, scene: Scene, y: int, t) -> np.ndarray:
     for call in row_calls(v, scene, y):
         span = _span(scene, call, y)
         if v.method == "every":
-            words = twin.scanline_every(v.texture, v.wood, span, v.octaves, t)
+            words = twin.scanline_every(scene.kind.twin, v.wood, span, v.octaves, t)
         elif v.method == "divide":
-            words = twin.scanline_divide(v.texture, v.wood, call.params, call.n, v.octaves, t)
+            words = twin.scanline_divide(scene.kind.twin, v.wood, call.params, call.n,
+                                         v.octaves, t)
         elif v.method == "quadratic":
             words = textures.scanline(scene, span, t)
         else:
@@ -265,10 +265,8 @@ class _Runner:
             lead = [address]
         else:
             lead = list(call.coords or ())
-        args = [*lead, call.n, screen + 2 * call.x0, v.octaves]
-        if v.texture == "wood":
-            args.append(1 if v.wood == "linear" else 0)
-        return args
+        chosen = registry.texture(v.texture).variant(v.wood)
+        return [*lead, call.n, screen + 2 * call.x0, v.octaves, *chosen.pass_args]
 
     def draw_row(self, v: Variant, calls: Sequence[Call], width: int) -> np.ndarray:
         km = self.draw[calls[0].program]

@@ -98,6 +98,7 @@ def article_workloads(root: Path | None = None) -> list[Workload]:
 def texture_workloads() -> list[Workload]:
     """The texture passes of Listings 1-2 on one 220-pixel scanline, 3 octaves, 565 tables,
     the screen row a harness buffer (the first, at BUFFER_BASE)."""
+    from pentsim.kernels import registry
     from pentsim.kernels.harness import load_passes
     from pentsim.kernels.tables import tables
 
@@ -105,14 +106,14 @@ def texture_workloads() -> list[Workload]:
     fixed = lambda texels: round(texels * (1 << 22)) & 0xFFFFFFFF  # noqa: E731 - 10.22
     common = (fixed(-1.5), fixed(0.6), fixed(1 / 80), fixed(1 / 320), 220, BUFFER_BASE, 3)
     screen = (("screen", 2 * 256),)
-    return [
-        Workload("woodPassMMX sqrt (220 px, 3 oct)", program, "woodPassMMX", (*common, 0),
-                 table_bytes, screen),
-        Workload("woodPassMMX linear (220 px, 3 oct)", program, "woodPassMMX", (*common, 1),
-                 table_bytes, screen),
-        Workload("marblePassMMX (220 px, 3 oct)", program, "marblePassMMX", common,
-                 table_bytes, screen),
-    ]
+    out = []
+    for texture, variant in (("wood", "sqrt"), ("wood", "linear"), ("marble", "")):
+        row = registry.texture(texture)
+        entry, chosen = row.pass_entry(perspective=False), row.variant(variant)
+        name = " ".join(filter(None, (entry, chosen.name)))
+        out.append(Workload(f"{name} (220 px, 3 oct)", program, entry,
+                            (*common, *chosen.pass_args), table_bytes, screen))
+    return out
 
 
 @dataclass(frozen=True)

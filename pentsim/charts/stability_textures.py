@@ -59,7 +59,9 @@ NOISE_MAX = 5793  # |noise| <= 0.7071 in Q13 (simd_octave.asm's header)
 DESIGN_SHIFT = 5  # octave 0 adds |n| >> 5: Q13 noise -> Q8 turbulence
 TEXTURE_CLAMP = 255  # wood_index.inc / marble_index.inc: min(t, 255)
 OVERRUN_CENTRE = (0.3, 0.7)  # off the lattice lines, so the words past 1024 are not 0
-PASS_ENTRIES = {"wood": "woodPassMMX", "marble": "marblePassMMX", "fbm": "turbulencePassMMX"}
+# The textures the overrun study runs, one per flat pass ("noise" is fbm's pass with one
+# octave fixed, which the study's `octaves` would contradict).
+OVERRUN_TEXTURES = ("wood", "marble", "fbm")
 
 
 def align_pix(num_pix: int) -> int:
@@ -161,9 +163,9 @@ def _snapshot(km: KernelMachine) -> dict[str, bytes]:
 def _pass_args(texture: str, num_pix: int, octaves: int, screen: int) -> tuple[list[int], Scene]:
     scene = Scene(texture, TURB_WORDS, 1, octaves=octaves, centre=OVERRUN_CENTRE)
     span = scene.row_spans(0)[0]
-    args = [*span.args(False), num_pix, screen, octaves]
-    if texture == "wood":
-        args.append(0)  # SIMD_Wood_Sqrt, the scene's default variant
+    # (wood: SIMD_Wood_Sqrt, the scene's default variant)
+    args = [*span.args(False), num_pix, screen, octaves,
+            *scene.kind.variant(scene.variant).pass_args]
     return args, scene
 
 
@@ -173,10 +175,10 @@ def _run_pass(program: Program, texture: str, num_pix: int, octaves: int
     for name in ("z_buffer", "z_start", "dz"):
         km.machine.write(name, np.zeros(1, np.uint32))
     before = _snapshot(km)
-    args, _ = _pass_args(texture, num_pix, octaves, km.screen)
+    args, scene = _pass_args(texture, num_pix, octaves, km.screen)
     fault = nearest = None
     try:
-        km.call(PASS_ENTRIES[texture], args)
+        km.call(scene.kind.pass_entry(perspective=False), args)
     except ExecFault as e:
         fault = e.render()
         found = re.search(r"\(nearest: ([^)]*)\)", fault)
@@ -201,11 +203,11 @@ def _legitimately_written(program: Program, texture: str, octaves: int) -> froze
 
 def overrun_case(num_pix: int, texture: str = "marble", program: Program | None = None,
                  octaves: int = 1) -> OverrunCase:
-    """Run one `texture` pass (woodPassMMX, marblePassMMX or turbulencePassMMX) with
-    Num_Pix = `num_pix`, from the coordinates of a 1024-pixel scanline of the texture's
-    scene (centred at OVERRUN_CENTRE texels)."""
-    if texture not in PASS_ENTRIES:
-        raise PentsimError(f"texture {texture!r}: one of {', '.join(PASS_ENTRIES)}")
+    """Run one `texture` pass (its flat pass: woodPassMMX, marblePassMMX or
+    turbulencePassMMX) with Num_Pix = `num_pix`, from the coordinates of a 1024-pixel
+    scanline of the texture's scene (centred at OVERRUN_CENTRE texels)."""
+    if texture not in OVERRUN_TEXTURES:
+        raise PentsimError(f"texture {texture!r}: one of {', '.join(OVERRUN_TEXTURES)}")
     if num_pix < 0:
         raise PentsimError(f"Num_Pix {num_pix}: a pixel count is not negative")
     program = program or load_passes()

@@ -45,6 +45,7 @@ from typing import NamedTuple
 import numpy as np
 
 from pentsim.exec.machine import Machine, Trace
+from pentsim.kernels import registry
 from pentsim.kernels.harness import load_passes
 from pentsim.kernels.scene import UV_ONE
 from pentsim.kernels.tables import tables
@@ -58,8 +59,10 @@ LENGTHS = (4, 10, 20, 40, 60, 80, 100, 140, 180, 220)
 MAX_LENGTH = 1024  # turbulenceBuf
 OCTAVES = (1, 2, 3, 4, 5)
 LISTING_OCTAVES = 3  # Listings 1 and 2: `unsigned long num_octaves = 3;`
-TEXTURE_ROUTINES = ("SIMD_Wood_Linear", "SIMD_Wood_Sqrt", "SIMD_Marble")
-PASS_KINDS = (("wood", "linear"), ("wood", "sqrt"), ("marble", ""))
+# The article's table: the colour routines and flat passes of the registry's clocked rows,
+# SIMD_Wood_Linear, SIMD_Wood_Sqrt and SIMD_Marble, with (texture, variant) of each pass.
+TEXTURE_ROUTINES = tuple(v.routine for _, v in registry.clocked())
+PASS_KINDS = tuple((row.name, v.name) for row, v in registry.clocked())
 OCTAVE = "SIMD_Octave"
 
 
@@ -85,17 +88,18 @@ def align(length: int) -> int:
 
 
 def texture_routine(texture: str, variant: str = "") -> str:
-    if texture == "marble":
-        return "SIMD_Marble"
-    return "SIMD_Wood_Linear" if variant == "linear" else "SIMD_Wood_Sqrt"
+    return registry.texture(texture).variant(variant).routine
 
 
 def pass_entry(texture: str) -> str:
-    return "marblePassMMX" if texture == "marble" else "woodPassMMX"
+    return registry.texture(texture).pass_entry(perspective=False)
 
 
 def pass_label(texture: str, variant: str = "") -> str:
-    return f"woodPassMMX ({variant})" if texture == "wood" else "marblePassMMX"
+    """The flat pass, with the variant's name if the texture has variants."""
+    chosen = registry.texture(texture).variant(variant)
+    entry = pass_entry(texture)
+    return f"{entry} ({chosen.name})" if chosen.name else entry
 
 
 @dataclass(frozen=True)
@@ -211,7 +215,8 @@ class ClockBench(CallTimer):
             raise PentsimError(f"unknown texture routine {routine}",
                                "routines: " + ", ".join(TEXTURE_ROUTINES))
         s, n = self.scanline, align(length)
-        args = [s.u, s.du, n] if routine == "SIMD_Marble" else [s.u, s.v, s.du, s.dv, n]
+        row = next(row for row, v in registry.clocked() if v.routine == routine)
+        args = [*(getattr(s, c) for c in row.routine_coords), n]
         words = self.listing_turbulence(length)
 
         def setup() -> None:
@@ -221,10 +226,8 @@ class ClockBench(CallTimer):
 
     def pass_args(self, texture: str, variant: str, length: int, octaves: int) -> list[int]:
         s = self.scanline
-        args = [s.u, s.v, s.du, s.dv, length, self.screen, octaves]
-        if texture == "wood":
-            args.append(1 if variant == "linear" else 0)
-        return args
+        return [s.u, s.v, s.du, s.dv, length, self.screen, octaves,
+                *registry.texture(texture).variant(variant).pass_args]
 
     def pass_(self, texture: str, variant: str, length: int, octaves: int,
               warm: bool = False) -> Measurement:

@@ -29,13 +29,6 @@ from pentsim.masm import Program, assemble
 TURB_WORDS = 1024
 ROW_WORDS = MAX_SIZE + 8  # a scanline, plus the template's reads past the end
 
-PASSES = {  # (texture, perspective) -> entry
-    ("wood", False): "woodPassMMX", ("wood", True): "woodPassPerspMMX",
-    ("marble", False): "marblePassMMX", ("marble", True): "marblePassPerspMMX",
-    ("noise", False): "turbulencePassMMX", ("noise", True): "turbulencePassPerspMMX",
-    ("fbm", False): "turbulencePassMMX", ("fbm", True): "turbulencePassPerspMMX",
-}
-
 
 @cache
 def load_passes(path: Path | None = None) -> Program:
@@ -117,14 +110,15 @@ class KernelMachine:
 
     # ---- pass level --------------------------------------------------------------------
     def pass_span(self, scene: Scene, span: Span, screen: int, zbuf: int = 0) -> None:
-        """One pass call for `span`, writing to `screen` (through `zbuf` if nonzero)."""
+        """One pass call for `span`, writing to `screen` (through `zbuf` if nonzero): the
+        entry and the variant's arguments come from the scene's registry row."""
         self.machine.write("z_buffer", _dword(zbuf))
         self.machine.write("z_start", _dword(span.z_start))
         self.machine.write("dz", _dword(span.dz))
-        args = [*span.args(scene.perspective), span.n, screen, scene.pass_octaves]
-        if scene.texture == "wood":
-            args.append(1 if scene.variant == "linear" else 0)
-        self.call(PASSES[scene.texture, scene.perspective], args)
+        kind = scene.kind
+        args = [*span.args(scene.perspective), span.n, screen, scene.pass_octaves,
+                *kind.variant(scene.variant).pass_args]
+        self.call(kind.pass_entry(scene.perspective), args)
 
     def span_turbulence(self, scene: Scene, span: Span) -> np.ndarray:
         """What the pass's SIMD_Octave[_UV] leaves in turbulenceBuf for `span`, run by the

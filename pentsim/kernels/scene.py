@@ -33,10 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pentsim.kernels import registry
 from pentsim.kernels.tables import FORMATS, pack_rgb
 
-TEXTURES = ("noise", "fbm", "wood", "marble")
-VARIANTS = ("linear", "sqrt")
 UV_ONE = 1 << 22  # 10.22
 Z_ONE = 1 << 16  # 16.16
 MAX_SPAN = 1024
@@ -71,12 +70,12 @@ class Span:
 
 @dataclass(frozen=True)
 class Scene:
-    texture: str
+    texture: str  # a name in pentsim.kernels.registry
     width: int
     height: int
     octaves: int = 3
     fmt: str = "565"
-    variant: str = "sqrt"  # wood only
+    variant: str = "sqrt"  # for a texture with variants (wood); others ignore it
     perspective: bool = False
     zbuffer: bool = False
     centre: tuple[float, float] = (0.0, 0.0)
@@ -86,12 +85,14 @@ class Scene:
     perspective_span: int = PERSPECTIVE_SPAN  # pixels per perspective pass call
 
     def __post_init__(self) -> None:
-        if self.texture not in TEXTURES:
-            raise ValueError(f"texture {self.texture!r}: expected one of {', '.join(TEXTURES)}")
+        textures = registry.names()
+        if self.texture not in textures:
+            raise ValueError(f"texture {self.texture!r}: expected one of {', '.join(textures)}")
         if self.fmt not in FORMATS:
             raise ValueError(f"format {self.fmt!r}: expected one of {', '.join(FORMATS)}")
-        if self.variant not in VARIANTS:
-            raise ValueError(f"variant {self.variant!r}: expected one of {', '.join(VARIANTS)}")
+        variants = self.kind.variant_names or registry.variant_names()
+        if self.variant not in variants:
+            raise ValueError(f"variant {self.variant!r}: expected one of {', '.join(variants)}")
         if not (1 <= self.width <= MAX_SIZE and 1 <= self.height <= MAX_SIZE):
             raise ValueError(f"size {self.width}x{self.height}: each side must be 1..{MAX_SIZE}")
         if self.octaves < 1:
@@ -101,17 +102,22 @@ class Scene:
                              f"1..{MAX_PERSPECTIVE_SPAN} pixels")
 
     @property
+    def kind(self) -> registry.Texture:
+        """The texture's registry row: its passes, routines, twin and ideal."""
+        return registry.texture(self.texture)
+
+    @property
     def pass_octaves(self) -> int:
-        """`noise` is one octave of turbulence whatever `octaves` says."""
-        return 1 if self.texture == "noise" else self.octaves
+        """The octaves the passes run: the texture's own count if it fixes one (`noise`
+        is one octave of turbulence whatever `octaves` says)."""
+        return self.kind.octaves or self.octaves
 
     @property
     def view_texels(self) -> float:
-        """Texels across the width: 2 for wood (about 14 rings from the centre to a
-        corner), 4 (four noise cells, four marble stripes) otherwise."""
+        """Texels across the width: `span_texels`, or the texture's own view."""
         if self.span_texels is not None:
             return self.span_texels
-        return 2.0 if self.texture == "wood" else 4.0
+        return self.kind.view_texels
 
     @property
     def scale(self) -> float:

@@ -18,12 +18,17 @@ the real-valued index; with a Z-buffer, each pixel compares its exact depth (the
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from pentsim.kernels import tables as tab
-from pentsim.kernels.scene import Scene, Span
 from pentsim.reference import lanes, noise, perspective, zbuffer
 from pentsim.reference.lanes import s32, u16, u32
+
+if TYPE_CHECKING:  # annotations only: the scene module imports the texture registry,
+    from pentsim.kernels.scene import Scene, Span  # which imports this module
 
 TURB_CLAMP = 255  # min(t, 255) before the wood and marble index
 R_WRAP = 0x3FF  # R mod 1024
@@ -32,6 +37,13 @@ GRAY_LAST = 511
 MARBLE_U_SHIFT, MARBLE_U_WRAP = 13, 0xFFF
 R_PER_TEXEL = 512  # R is Q9
 MARBLE_PER_TEXEL = 512  # u >> 13: table entries per texel
+
+# The forms the texture registry (pentsim.kernels.registry) holds a texture's twin and
+# ideal in. twin(u, v, turb, variant, tables): the colours the asm computes from per-pixel
+# 10.22 coordinates and integer turbulence; ideal(u, v, turb, variant, fmt): the float
+# method's colours at real coordinates (texels) and float turbulence (Q8 units).
+Twin = Callable[[np.ndarray, np.ndarray, np.ndarray, str, tab.Tables], np.ndarray]
+Ideal = Callable[[np.ndarray, np.ndarray, np.ndarray, str, str], np.ndarray]
 
 
 # ---- coordinates --------------------------------------------------------------------------
@@ -92,6 +104,17 @@ def gray(turb: np.ndarray, t: tab.Tables) -> np.ndarray:
     return t.gray[lanes.umin16(turb, GRAY_LAST)]
 
 
+# The twins in the registry's form (Twin), `wood` being one already.
+def marble_twin(u: np.ndarray, v: np.ndarray, turb: np.ndarray, variant: str,
+                t: tab.Tables) -> np.ndarray:
+    return marble(u, turb, t)
+
+
+def gray_twin(u: np.ndarray, v: np.ndarray, turb: np.ndarray, variant: str,
+              t: tab.Tables) -> np.ndarray:
+    return gray(turb, t)
+
+
 # ---- one pass call -------------------------------------------------------------------------
 def align(n: int) -> int:
     """alignPixNum = (Num_Pix + 3) & 0xFFFFFFFC as an unsigned __int16."""
@@ -134,12 +157,7 @@ def scanline(scene: Scene, span: Span, t: tab.Tables) -> np.ndarray:
         return np.zeros(0, dtype=np.uint16)
     turb = scanline_turbulence(scene, span, t).astype(np.int64)
     u, v = span_coords(scene, span)
-    if scene.texture == "wood":
-        colours = wood(u, v, turb, scene.variant, t)
-    elif scene.texture == "marble":
-        colours = marble(u, turb, t)
-    else:
-        colours = gray(turb, t)
+    colours = scene.kind.twin(u, v, turb, scene.variant, t)
     return colours[:span.n].astype(np.uint16)
 
 
@@ -181,16 +199,29 @@ def ideal_turbulence(scene: Scene) -> np.ndarray:
 def ideal_texture(scene: Scene, turb: np.ndarray) -> np.ndarray:
     """The colours of the float method at the exact coordinates, given float turbulence."""
     u, v = scene.exact_uv()
+    return scene.kind.ideal(u, v, turb, scene.variant, scene.fmt)
+
+
+# The ideals in the registry's form (Ideal).
+def wood_ideal(u: np.ndarray, v: np.ndarray, turb: np.ndarray, variant: str,
+               fmt: str) -> np.ndarray:
     tc = np.minimum(turb, TURB_CLAMP)
-    if scene.texture == "wood":
-        if scene.variant == "sqrt":
-            r = R_PER_TEXEL * np.hypot(u, v)
-        else:
-            r = R_PER_TEXEL * np.abs(u - v)
-        return tab.wood_color((10.0 * r + 15.0 * tc) / 4.0, scene.fmt)
-    if scene.texture == "marble":
-        return tab.marble_color(MARBLE_PER_TEXEL * u + 10.0 * tc / 4.0, scene.fmt)
-    return tab.gray_color(turb, scene.fmt)
+    if variant == "linear":
+        r = R_PER_TEXEL * np.abs(u - v)
+    else:
+        r = R_PER_TEXEL * np.hypot(u, v)
+    return tab.wood_color((10.0 * r + 15.0 * tc) / 4.0, fmt)
+
+
+def marble_ideal(u: np.ndarray, v: np.ndarray, turb: np.ndarray, variant: str,
+                 fmt: str) -> np.ndarray:
+    tc = np.minimum(turb, TURB_CLAMP)
+    return tab.marble_color(MARBLE_PER_TEXEL * u + 10.0 * tc / 4.0, fmt)
+
+
+def gray_ideal(u: np.ndarray, v: np.ndarray, turb: np.ndarray, variant: str,
+               fmt: str) -> np.ndarray:
+    return tab.gray_color(turb, fmt)
 
 
 def ideal_composite(scene: Scene, colours: np.ndarray) -> np.ndarray:

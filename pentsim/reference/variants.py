@@ -12,7 +12,9 @@ the chart gives them.
   host's floating point. FISTP rounds to an integer, ties to even, and stores the integer
   indefinite 80000000h outside the int32 range.
 * `scanline_every`, `scanline_divide`: what the passes woodPassEveryMMX /
-  marblePassEveryMMX and woodPassDivideMMX / marblePassDivideMMX write to the screen.
+  marblePassEveryMMX and woodPassDivideMMX / marblePassDivideMMX write to the screen,
+  given the texture's twin (its registry row's `twin`: this module does not import the
+  registry, which points at the twins).
 * `divide_params`: the (au, bu, av, bv, c, d) of a span of a `Scene` in perspective, so
   that (au p + bu) / (c p + d) is the scene's exact U at the span's pixel p, in 10.22
   units; `affine_spans`: the scene's rows cut into N-pixel spans stepped affinely from
@@ -55,7 +57,7 @@ def simd_octave_every(t: tab.Tables, u: int, v: int, du: int, dv: int, quads: in
     return out.astype(np.uint16)
 
 
-def scanline_every(texture: str, variant: str, span: Span, octaves: int,
+def scanline_every(twin: textures.Twin, variant: str, span: Span, octaves: int,
                    t: tab.Tables) -> np.ndarray:
     """The Num_Pix words woodPassEveryMMX / marblePassEveryMMX write (no pixel-0 copy)."""
     n = textures.align(span.n)
@@ -65,8 +67,7 @@ def scanline_every(texture: str, variant: str, span: Span, octaves: int,
                              octaves).astype(np.int64)
     u = textures.linear_coords(span.u, span.du, n)
     v = textures.linear_coords(span.v, span.dv, n)
-    colours = textures.wood(u, v, turb, variant, t) if texture == "wood" else \
-        textures.marble(u, turb, t)
+    colours = twin(u, v, turb, variant, t)
     return colours[:span.n].astype(np.uint16)
 
 
@@ -143,7 +144,7 @@ def divide_params(scene: Scene, y: int, x0: int) -> tuple[float, ...]:
     return float(au), float(bu), float(av), float(bv), float(c), float(d)
 
 
-def scanline_divide(texture: str, variant: str, params: tuple[float, ...], n_pix: int,
+def scanline_divide(twin: textures.Twin, variant: str, params: tuple[float, ...], n_pix: int,
                     octaves: int, t: tab.Tables) -> np.ndarray:
     """The Num_Pix words woodPassDivideMMX / marblePassDivideMMX write."""
     n = textures.align(n_pix)
@@ -154,8 +155,7 @@ def scanline_divide(texture: str, variant: str, params: tuple[float, ...], n_pix
     buf[0] = buf[1]
     u, v = textures.table_coords(pu), textures.table_coords(pv)
     turb = buf.astype(np.int64)
-    colours = textures.wood(u, v, turb, variant, t) if texture == "wood" else \
-        textures.marble(u, turb, t)
+    colours = twin(u, v, turb, variant, t)
     return colours[:n_pix].astype(np.uint16)
 
 

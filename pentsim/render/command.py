@@ -18,9 +18,10 @@ from typing import TextIO
 
 import numpy as np
 
+from pentsim.kernels import registry
 from pentsim.kernels.harness import KernelMachine
-from pentsim.kernels.scene import MAX_SIZE, TEXTURES, Scene
-from pentsim.masm.errors import PentsimError, did_you_mean
+from pentsim.kernels.scene import MAX_SIZE, Scene
+from pentsim.masm.errors import PentsimError
 from pentsim.reference import textures
 from pentsim.render import image, lighting, sampling
 from pentsim.render.metrics import compare
@@ -39,14 +40,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                     "them with the exact numpy twin (must be 0 pixels different) and with "
                     "the float ideal (PSNR, max error in code units). No timing model runs unless "
                     "--report or --sample asks for one.")
-    p.add_argument("texture", metavar="TEXTURE", help="noise, fbm, wood or marble")
+    *first, last = registry.names()
+    p.add_argument("texture", metavar="TEXTURE", help=f"{', '.join(first)} or {last}")
     p.add_argument("--size", default="256x256", metavar="WxH",
                    help=f"image size, each side 1..{MAX_SIZE} (default 256x256)")
     p.add_argument("--octaves", default="3", metavar="N",
                    help=f"octaves of noise, 1..{MAX_OCTAVES} (default 3; noise is always 1)")
     p.add_argument("--format", default="565", choices=("565", "555"),
                    help="16-bit pixel format (default 565)")
-    p.add_argument("--variant", default="sqrt", choices=("linear", "sqrt"),
+    p.add_argument("--variant", default="sqrt", choices=registry.variant_names(),
                    help="wood radius: |u - v| (SIMD_Wood_Linear) or sqrtTable (default)")
     p.add_argument("--perspective", default="none", choices=("none", "quadratic"),
                    help="none: a flat, affine view; quadratic: a receding plane drawn "
@@ -70,10 +72,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def scene_from_args(args: argparse.Namespace) -> Scene:
     """The Scene the options describe; a bad option is a PentsimError."""
-    texture = args.texture.lower()
-    if texture not in TEXTURES:
-        raise PentsimError(f"unknown texture {args.texture!r}",
-                           did_you_mean(texture, TEXTURES) or "textures: " + ", ".join(TEXTURES))
+    texture = registry.texture(args.texture).name
     width, height = parse_size(args.size)
     return Scene(texture=texture, width=width, height=height, octaves=parse_octaves(args.octaves),
                  fmt=args.format, variant=args.variant,
@@ -202,8 +201,9 @@ def run(args: argparse.Namespace) -> int:
 def _describe(scene: Scene, effect: int | None) -> str:
     parts = [f"{scene.texture} {scene.width}x{scene.height}", f"{scene.fmt}",
              f"{scene.pass_octaves} octave{'s' if scene.pass_octaves > 1 else ''}"]
-    if scene.texture == "wood":
-        parts.append(f"{scene.variant} radius")
+    chosen = scene.kind.variant(scene.variant)
+    if chosen.describe:
+        parts.append(chosen.describe)
     parts.append("quadratic perspective" if scene.perspective else "affine")
     if scene.zbuffer:
         parts.append("Z-buffered")

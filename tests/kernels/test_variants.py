@@ -19,6 +19,7 @@ from pentsim.kernels.scene import Scene
 from pentsim.kernels.tables import FORMATS, tables
 from pentsim.masm import assemble, assemble_text
 from pentsim.reference import noise
+from pentsim.reference import textures as tx
 from pentsim.reference import variants as tw
 from pentsim.timing import time_call
 from tests.oracle.jit import IS_X86_64, SKIP_REASON
@@ -26,6 +27,7 @@ from tests.oracle.jit import IS_X86_64, SKIP_REASON
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ROOT / "asm" / "kernels" / "variants" / "variants.asm"
 ONE = 1 << 22
+TWINS = {"wood": tx.wood, "marble": tx.marble_twin}  # the exact twin of each texture
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +105,7 @@ def test_every_pixel_passes_match_their_twin(kms, fmt):
             args = [*coords, n, km.screen, octaves] + \
                 ([int(variant == "linear")] if texture == "wood" else [])
             km.call(entry, args)
-            want = tw.scanline_every(texture, variant, span, octaves, t)
+            want = tw.scanline_every(TWINS[texture], variant, span, octaves, t)
             assert np.array_equal(_screen(km, n), want), f"{fmt} case {case}: {entry} {n=}"
 
 
@@ -161,7 +163,7 @@ def test_divide_passes_match_their_twin(kms, fmt):
             args = [block, n, km.screen, octaves] + \
                 ([int(variant == "linear")] if texture == "wood" else [])
             km.call(entry, args)
-            want = tw.scanline_divide(texture, variant, params, n, octaves, t)
+            want = tw.scanline_divide(TWINS[texture], variant, params, n, octaves, t)
             assert np.array_equal(_screen(km, n), want), f"{entry} {y=} {n=}"
 
 
@@ -202,11 +204,11 @@ def test_a_changed_variant_is_caught(tmp_path, name):
         params = tw.divide_params(Scene("marble", 64, 2, perspective=True), 1, 0)
         km.machine.write(block, tw.params_block(params))
         km.call("marblePassDivideMMX", [block, 64, km.screen, 3])
-        want = tw.scanline_divide("marble", "", params, 64, 3, t)
+        want = tw.scanline_divide(tx.marble_twin, "", params, 64, 3, t)
     else:
         span = Scene("marble", 64, 2).row_spans(1)[0]
         km.call("marblePassEveryMMX", [*span.args(False), 64, km.screen, 3])
-        want = tw.scanline_every("marble", "", span, 3, t)
+        want = tw.scanline_every(tx.marble_twin, "", span, 3, t)
     assert np.count_nonzero(_screen(km, 64) != want) > 0
 
 
