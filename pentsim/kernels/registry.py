@@ -81,8 +81,10 @@ _ROWS: dict[str, Texture] = {}
 
 def register(row: Texture) -> Texture:
     """Add a row; a malformed one is refused here rather than failing inside a render."""
-    if row.name in _ROWS or row.name != row.name.lower():
-        raise PentsimError(f"texture {row.name!r}: registered already, or not lower case")
+    if row.name in _ROWS:
+        raise PentsimError(f"texture {row.name!r} is registered already")
+    if row.name != row.name.lower():
+        raise PentsimError(f"texture {row.name!r}: names are lower case")
     missing = [m for m in REQUIRED_MODES if m not in row.passes]
     if missing:
         raise PentsimError(f"texture {row.name!r}: no pass for {', '.join(missing)}")
