@@ -34,7 +34,7 @@ import numpy as np
 from pentsim.exec.compile import _ZF_FROM_RESULT, RETURN_SENTINEL, bits_of
 from pentsim.exec.faults import Halt
 from pentsim.exec.lane_flags import condition
-from pentsim.exec.lane_memory import LaneMemory, LaneRegion
+from pentsim.exec.lane_memory import LaneMemory, LaneRegion, load_bytes, store_bytes
 from pentsim.exec.lane_mmx import LANE_OPS, LANE_SHIFTS
 from pentsim.exec.lane_state import SCRATCH, SCRATCH2, LaneState
 from pentsim.isa import alu
@@ -210,18 +210,14 @@ class MemSite:
         r, idx, aligned = where
         if aligned:
             return r.views[self.size][idx]
-        return _unaligned(r, idx, self.size)
+        return load_bytes(r, idx, self.size)
 
     def write(self, where: tuple[LaneRegion, np.ndarray, bool], value) -> None:
         r, idx, aligned = where
         if aligned:
             r.views[self.size][idx] = value
         else:
-            LaneMemory.store(r, idx - r.slot_base, self.size, False, value)
-
-
-def _unaligned(r: LaneRegion, idx: np.ndarray, size: int) -> np.ndarray:
-    return LaneMemory.load(r, idx - r.slot_base, size, False)
+            store_bytes(r, idx, self.size, value)
 
 
 def _offset_fn(m: Mem, g: list[np.ndarray]) -> Callable[[np.uint32], np.ndarray]:
@@ -339,6 +335,13 @@ def _build_mov(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
             g[d] = g[s]
             return nxt
         return mov_rr
+    if _is_r32(dst) and isinstance(src, Imm):
+        d, value = dst.reg.number, ctx.constant(src.value)
+
+        def mov_ri() -> int:
+            g[d] = value
+            return nxt
+        return mov_ri
     if _is_r32(dst) and isinstance(src, Mem) and src.size == 4:
         d, site = dst.reg.number, MemSite(src, 4, False, ctx)
 
@@ -416,15 +419,13 @@ def _stack_site(ctx: LaneContext, disp: int, size: int, write: bool) -> MemSite:
 
 def _build_push(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
     (src,) = instr.operands
-    if isinstance(src, Mem):
-        return None  # PUSH m reads and writes memory: left to the scalar path
     size = 4 if isinstance(src, Imm) else bits_of(src) // 8
     s_op, g, nxt = Operand(src, ctx), ctx.state.gpr, instr.index + 1
     site, step = _stack_site(ctx, -size, size, True), _U32(size)
 
     def push() -> int:
-        where = site.locate()
-        site.write(where, s_op.get(None))  # read first: PUSH ESP pushes the old value
+        value = s_op.get(s_op.locate())  # first: PUSH ESP pushes the old value
+        site.write(site.locate(), value)
         g[4] = g[4] - step
         return nxt
     return push
@@ -447,13 +448,15 @@ def _build_pop(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
 
 
 def _recorder(rule: alu.FlagRule, st: LaneState):
-    """The lazy EFLAGS record, as `compile._flag_recorder` leaves it."""
+    """The lazy EFLAGS record, as `compile._flag_recorder` leaves it (a partial one is
+    chained to the pending one instead of making that real: `LaneState.defer`)."""
     fn, writes = rule.flags, rule.writes
     partial = writes != alu.STATUS
 
     def record(a, b, r, bits: int, cf=0) -> None:
         if partial and st.lazy_writes & ~writes:
-            st.eflags()
+            st.defer((fn, a, b, r, bits, cf), writes)
+            return
         st.lazy = (fn, a, b, r, bits, cf)
         st.lazy_writes = writes
     return record

@@ -7,10 +7,11 @@ no instruction may write, is held once and shared. Loads and stores gather and s
 with one address per lane: the byte of lane k at offset `off` in region r is
 `r.buf[r.lane_base[k] + off]`.
 
-Rows are padded to a multiple of 8 bytes plus one spare qword, so that a row starts
-8-aligned (an aligned access is one fancy index into a uint16/32/64 view of the buffer) and
-an unaligned access of up to 8 bytes can read the two qwords around it without leaving the
-row.
+Rows are padded to a whole number of 64-byte cache lines, odd, with at least 8 spare
+bytes: a row starts 8-aligned (an aligned access is one fancy index into a uint16/32/64
+view of the buffer), an unaligned access of up to 8 bytes never leaves the row, and the
+same offset in consecutive lanes falls into different cache sets (a row of exactly 64 KiB,
+the stack's, would put all 480 lanes' stack tops into one set and miss on each).
 
 Slots: the engine runs a group of lanes in N slots (`exec/lane_state.py`); slot s holds lane
 `slot_lane[s]`, and `slot_base` is `lane_base[slot_lane]`. Every access goes through
@@ -41,7 +42,8 @@ class LaneRegion:
 
     def __init__(self, name: str, base: int, size: int, writable: bool, lanes: int):
         self.name, self.base, self.size, self.writable = name, base, size, writable
-        self.rowsize = ((size + 7) // 8 + 1) * 8
+        lines = (size + 8 + 63) // 64
+        self.rowsize = 64 * (lines | 1)
         copies = lanes if writable else 1
         self.buf = np.zeros(copies * self.rowsize, np.uint8)
         self.views = {n: self.buf.view(t) for n, t in _DTYPES.items()}
@@ -125,41 +127,18 @@ class LaneMemory:
         rows = r.rows()[:, off:off + size]
         return np.array(np.broadcast_to(rows, (self.lanes, size)))
 
-    # ---- per-slot access (the compiled lane code) ---------------------------------------
-    @staticmethod
-    def load(r: LaneRegion, off: np.ndarray, size: int, aligned: bool) -> np.ndarray:
-        """Each slot's `size` bytes at its offset `off` (all inside r) as unsigned ints."""
-        idx = off + r.slot_base
-        if aligned:
-            return r.views[size][idx >> _SHIFT[size]] if size > 1 else r.buf[idx]
-        return _load_unaligned(r, idx, size)
 
-    @staticmethod
-    def store(r: LaneRegion, off: np.ndarray, size: int, aligned: bool, value) -> None:
-        """Store each slot's value (its low `size` bytes) at its offset (all inside r)."""
-        idx = off + r.slot_base
-        if aligned:
-            if size > 1:
-                r.views[size][idx >> _SHIFT[size]] = value
-            else:
-                r.buf[idx] = value
-            return
-        value = np.broadcast_to(np.asarray(value, np.uint64), idx.shape)
-        for k in range(size):
-            r.buf[idx + k] = value >> np.uint64(8 * k)
+_BYTES = {n: np.arange(n) for n in _DTYPES}
 
 
-_SHIFT = {1: 0, 2: 1, 4: 2, 8: 3}
+def load_bytes(r: LaneRegion, idx: np.ndarray, size: int) -> np.ndarray:
+    """An access at any byte offset: each slot's `size` bytes gathered as a row, then
+    viewed as one unsigned int per slot. `idx` is the byte index in r.buf."""
+    rows = r.buf[idx[:, None] + _BYTES[size]]
+    return rows.view(_DTYPES[size]).reshape(-1)
 
 
-def _load_unaligned(r: LaneRegion, idx: np.ndarray, size: int) -> np.ndarray:
-    """The two qwords around each access, shifted together (rows have a spare qword)."""
-    q = r.views[8]
-    word = idx >> 3
-    shift = ((idx & 7) << 3).astype(np.uint64)
-    lo = q[word] >> shift
-    hi = (q[word + 1] << np.uint64(1)) << (np.uint64(63) - shift)  # 0 when shift is 0
-    value = lo | hi
-    if size == 8:
-        return value
-    return (value & np.uint64((1 << (8 * size)) - 1)).astype(_DTYPES[size])
+def store_bytes(r: LaneRegion, idx: np.ndarray, size: int, value) -> None:
+    """Store each slot's `size` bytes at any byte index (load_bytes' inverse)."""
+    value = np.ascontiguousarray(np.broadcast_to(value, idx.shape), _DTYPES[size])
+    r.buf[idx[:, None] + _BYTES[size]] = value.view(np.uint8).reshape(len(idx), size)

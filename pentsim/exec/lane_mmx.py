@@ -34,8 +34,8 @@ class MmxRow:
     packs and unpacks that move elements between positions.
     """
 
-    __slots__ = ("u64", "u32", "i32", "u16", "i16", "u8", "i8", "b8", "w4", "d2", "d2u",
-                 "lo32")
+    __slots__ = ("u64", "u32", "i32", "u16", "i16", "u8", "i8", "b8", "s8", "w4", "d2",
+                 "d2u", "lo32")
 
     def __init__(self, row: np.ndarray):
         n = len(row)
@@ -43,7 +43,7 @@ class MmxRow:
         self.u32, self.i32 = row.view(np.uint32), row.view(np.int32)
         self.u16, self.i16 = row.view(np.uint16), row.view(np.int16)
         self.u8, self.i8 = row.view(np.uint8), row.view(np.int8)
-        self.b8 = self.u8.reshape(n, 8)
+        self.b8, self.s8 = self.u8.reshape(n, 8), self.i8.reshape(n, 8)
         self.w4 = self.i16.reshape(n, 4)
         self.d2 = self.i32.reshape(n, 2)
         self.d2u = self.u32.reshape(n, 2)
@@ -123,13 +123,18 @@ def pmaddwd(d: MmxRow, s: MmxRow) -> None:
 
 # --- packs ----------------------------------------------------------------------------------
 
-def _pack(field: str, per: int, lo: int, hi: int, out: str) -> LaneOp:
-    """d's `per` elements, then s's, clamped to lo..hi, into the narrower `out` lanes."""
+def _pack(field: str, lo: int, hi: int, out: str) -> LaneOp:
+    """d's elements into the low half of the narrower `out` lanes, s's into the high half,
+    each clamped to lo..hi (d's are read before the result overwrites them)."""
     def op(d: MmxRow, s: MmxRow) -> None:
-        a, b = getattr(d, field), getattr(s, field)
-        both = np.concatenate((a.reshape(-1, per), b.reshape(-1, per)), axis=1)
-        np.clip(both, lo, hi, out=both)
-        np.copyto(getattr(d, out).reshape(both.shape), both, casting="unsafe")
+        low = np.maximum(getattr(d, field), lo)
+        np.minimum(low, hi, out=low)
+        high = np.maximum(getattr(s, field), lo)
+        np.minimum(high, hi, out=high)
+        grid = getattr(d, out)
+        per = grid.shape[1] // 2
+        grid[:, :per] = low.reshape(-1, per)
+        grid[:, per:] = high.reshape(-1, per)
     return op
 
 
@@ -157,12 +162,21 @@ def _counts(count: np.ndarray, per: int, width: int, dtype) -> np.ndarray:
     return np.repeat(c, per) if per > 1 else c
 
 
+def uniform(count: np.ndarray) -> int | None:
+    """The count when every lane has the same nonzero one (the usual case: a shift by a
+    memory variable), else None (also for 0, which the caller's array path handles)."""
+    first = count[0]
+    return None if (count != first).any() else int(first)
+
+
 def _logical_shift(ufunc, width: int) -> Callable[[MmxRow, int | np.ndarray], None]:
     per, field, _ = _LANES[width]
     dtype = np.dtype(f"u{width // 8}")
 
     def op(d: MmxRow, count: int | np.ndarray) -> None:
         a = getattr(d, field)
+        if not isinstance(count, int):
+            count = uniform(count) or count
         if isinstance(count, int):
             if count >= width:
                 a[...] = 0
@@ -179,6 +193,8 @@ def _arithmetic_shift(width: int) -> Callable[[MmxRow, int | np.ndarray], None]:
 
     def op(d: MmxRow, count: int | np.ndarray) -> None:
         a = getattr(d, field)
+        if not isinstance(count, int):
+            count = uniform(count) or count
         if isinstance(count, int):
             np.right_shift(a, dtype.type(min(count, width - 1)), out=a)
         else:
@@ -208,9 +224,8 @@ LANE_OPS: dict[str, LaneOp] = {
     "pand": _bitwise(np.bitwise_and), "por": _bitwise(np.bitwise_or),
     "pxor": _bitwise(np.bitwise_xor), "pandn": pandn,
     "pmullw": _wrapping(np.multiply, "i16"), "pmulhw": pmulhw, "pmaddwd": pmaddwd,
-    "packsswb": _pack("i16", 4, -0x80, 0x7F, "i8"),
-    "packuswb": _pack("i16", 4, 0, 0xFF, "u8"),
-    "packssdw": _pack("i32", 2, -0x8000, 0x7FFF, "i16"),
+    "packsswb": _pack("i16", -0x80, 0x7F, "s8"), "packuswb": _pack("i16", 0, 0xFF, "b8"),
+    "packssdw": _pack("i32", -0x8000, 0x7FFF, "w4"),
     "punpcklbw": _unpack("b8", slice(0, 4)), "punpckhbw": _unpack("b8", slice(4, 8)),
     "punpcklwd": _unpack("w4", slice(0, 2)), "punpckhwd": _unpack("w4", slice(2, 4)),
     "punpckldq": _unpack("d2u", slice(0, 1)), "punpckhdq": _unpack("d2u", slice(1, 2)),

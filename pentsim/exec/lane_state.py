@@ -14,7 +14,8 @@ The representation, chosen for the compiled lane code (`exec/lane_compile.py`):
 - MMX: `mm` is a (10, N) uint64 array changed in place (its `MmxRow` views are made once);
   rows 8 and 9 are scratch registers for memory operands and aliased sources.
 - EFLAGS: `flags` (materialised bits, uint32 per slot), `lazy` (flags function, a, b,
-  result, size, cf) and `lazy_writes`, as in `CpuState`.
+  result, size, cf) and `lazy_writes`, as in `CpuState`; a record that writes fewer bits
+  than the pending one may carry that one as a seventh element (`defer`).
 - x87: sign/exponents `sexp` (8, N), `tags` (N, 8), `top`, `cw`, `sw` per slot, and
   `mmx_since` (the first MMX instruction since EMMS, -1 for none). `mmx_ready` says that
   every slot already has TOP = 0 and every tag valid (what each MMX instruction
@@ -42,6 +43,8 @@ class Home:
     """Every lane's state, materialised (no lazy EFLAGS), while the lanes run in groups."""
 
     def __init__(self, state: LaneState):
+        state.eflags()
+        state.sync_sexp()
         self.gpr = np.array(state.gpr)
         self.flags = state.flags.copy()
         self.mm = state.mm[:8].copy()
@@ -77,16 +80,41 @@ class LaneState:
     # ---- EFLAGS -------------------------------------------------------------------------
     def eflags(self) -> np.ndarray:
         """EFLAGS of every slot with the pending bits made real."""
+        self.settle()
         lazy = self.lazy
         if lazy is not None:
-            fn, a, b, r, size, cf = lazy
-            bits, per_lane = lane_flags.evaluate(fn, a, b, r, size, cf)
-            if per_lane:
-                self.flag_fallbacks += self.n
-            self.flags = (self.flags & np.uint32(~self.lazy_writes & 0xFFFFFFFF)) | bits
+            self.flags = self._apply(self.flags, lazy, self.lazy_writes)
             self.lazy = None
             self.lazy_writes = 0
         return self.flags
+
+    def settle(self) -> None:
+        """Make the older half of a chained record real (see `defer`)."""
+        lazy = self.lazy
+        if lazy is not None and len(lazy) == 7:
+            older, writes = lazy[6]
+            self.flags = self._apply(self.flags, older, writes)
+            self.lazy = lazy[:6]
+
+    def defer(self, record: tuple, writes: int) -> None:
+        """Leave a record that writes fewer bits than the pending one (INC and DEC keep
+        CF). The scalar core makes the pending record real first; here the two are
+        chained and evaluated, older first, only when read, so `add; dec; jnz` costs no
+        flag evaluation at all. A chain longer than two is made real."""
+        old = self.lazy
+        if old is not None and len(old) == 6:
+            self.lazy = (*record, (old, self.lazy_writes))
+        else:
+            self.eflags()
+            self.lazy = record
+        self.lazy_writes = writes
+
+    def _apply(self, flags: np.ndarray, record: tuple, writes: int) -> np.ndarray:
+        fn, a, b, r, size, cf = record
+        bits, per_lane = lane_flags.evaluate(fn, a, b, r, size, cf)
+        if per_lane:
+            self.flag_fallbacks += self.n
+        return (flags & np.uint32(~writes & 0xFFFFFFFF)) | bits
 
     def carry(self) -> np.ndarray:
         return self.eflags() & np.uint32(1)

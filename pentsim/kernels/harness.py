@@ -112,13 +112,9 @@ class KernelMachine:
     def pass_span(self, scene: Scene, span: Span, screen: int, zbuf: int = 0) -> None:
         """One pass call for `span`, writing to `screen` (through `zbuf` if nonzero): the
         entry and the variant's arguments come from the scene's registry row."""
-        self.machine.write("z_buffer", _dword(zbuf))
-        self.machine.write("z_start", _dword(span.z_start))
-        self.machine.write("dz", _dword(span.dz))
-        kind = scene.kind
-        args = [*span.args(scene.perspective), span.n, screen, scene.pass_octaves,
-                *kind.variant(scene.variant).pass_args]
-        self.call(kind.pass_entry(scene.perspective), args)
+        for name, value in pass_memory(span, zbuf).items():
+            self.machine.write(name, _dword(value))
+        self.call(*pass_call(scene, span, screen))
 
     def span_turbulence(self, scene: Scene, span: Span) -> np.ndarray:
         """What the pass's SIMD_Octave[_UV] leaves in turbulenceBuf for `span`, run by the
@@ -126,16 +122,11 @@ class KernelMachine:
         with the pass's pixel-0 copy; Num_Pix words."""
         quads = (span.n + 3) // 4
         self._turbulence(None, 4 * quads)
-        base = self.machine.address("turbulenceBuf")
-        if scene.perspective:
-            self.machine.write(self.params, np.array(
-                [span.u, span.v, span.du, span.dv, span.ddu, span.ddv], dtype=np.uint32))
-            self.call("perspSetup", [self.params, 4 * quads])
-            uv_out = self.machine.address("uv_out")
-            self.call("SIMD_Octave_UV", [uv_out, quads, base, scene.pass_octaves])
-        else:
-            self.call("SIMD_Octave", [span.u, span.v, span.du, span.dv, quads, base,
-                                      scene.pass_octaves])
+        params, calls = turbulence_calls(scene, span, self.params, self.machine)
+        if params is not None:
+            self.machine.write(self.params, params)
+        for entry, args in calls:
+            self.call(entry, args)
         words = self._read_turbulence(4 * quads)
         words[0] = words[1]
         return words[:span.n]
@@ -173,6 +164,37 @@ class KernelMachine:
         pixels[y] = self.machine.read(self.screen, 2 * w, dtype=np.uint16)
         if zbuf is not None:
             zbuf[y] = self.machine.read(self.zrow, 2 * w, dtype=np.int16)
+
+
+def pass_memory(span: Span, zbuf: int) -> dict[str, int]:
+    """The variables a pass reads besides its arguments (passes.asm's scanlineOut): the
+    Z-buffer pointer (0: none) and the span's 16.16 Z start and step."""
+    return {"z_buffer": zbuf, "z_start": span.z_start, "dz": span.dz}
+
+
+def pass_call(scene: Scene, span: Span, screen: int) -> tuple[str, list[int]]:
+    """The pass entry for `span` and its arguments, writing to `screen`: the entry and the
+    variant's arguments come from the scene's registry row."""
+    kind = scene.kind
+    args = [*span.args(scene.perspective), span.n, screen, scene.pass_octaves,
+            *kind.variant(scene.variant).pass_args]
+    return kind.pass_entry(scene.perspective), args
+
+
+def turbulence_calls(scene: Scene, span: Span, params: int, machine
+                     ) -> tuple[np.ndarray | None, list[tuple[str, list[int]]]]:
+    """The calls that leave a span's turbulence in turbulenceBuf (`span_turbulence`): the
+    six perspective parameters to write at `params` first (None without perspective) and
+    the (entry, arguments) to call. `machine` resolves symbols (a Machine or a Batch)."""
+    quads = (span.n + 3) // 4
+    base = machine.address("turbulenceBuf")
+    if not scene.perspective:
+        return None, [("SIMD_Octave", [span.u, span.v, span.du, span.dv, quads, base,
+                                       scene.pass_octaves])]
+    values = np.array([span.u, span.v, span.du, span.dv, span.ddu, span.ddv], np.uint32)
+    uv_out = machine.address("uv_out")
+    return values, [("perspSetup", [params, 4 * quads]),
+                    ("SIMD_Octave_UV", [uv_out, quads, base, scene.pass_octaves])]
 
 
 def _dword(value: int) -> np.ndarray:

@@ -1,11 +1,15 @@
 """`pentsim render`: draw a texture with the asm passes, write a PNG, check it.
 
-The asm (`asm/kernels/passes.asm`) runs scanline by scanline on the simulator; the
-16-bit pixels are decoded to a PNG. Then the image is compared with the exact numpy twin
+The asm (`asm/kernels/passes.asm`) runs on the simulator, by default every scanline at
+once (`--engine batched`: one lane of a `pentsim.exec.batch.Batch` per scanline), or
+scanline by scanline on the scalar interpreter (`--engine scalar`); the 16-bit pixels,
+the same either way, are decoded to a PNG. Then the image is compared with the exact numpy twin
 (`pentsim.reference.textures.render`: every pixel must match; a mismatch is a bug and
 makes the exit status 1) and with the float ideal (PSNR and max error in code units: the
-method's own error). No timing model runs unless --report or --sample asks for one.
-`add_parser` registers the subcommand on the `pentsim` command's subparsers.
+method's own error). No timing model runs unless --report or --sample asks for one; a
+report needs every scanline's Trace, which only the scalar engine records, so a render
+with a report runs on the scalar engine whatever --engine says. `add_parser` registers
+the subcommand on the `pentsim` command's subparsers.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ from typing import TextIO
 import numpy as np
 
 from pentsim.kernels import registry
+from pentsim.kernels.batched import BatchKernelMachine
 from pentsim.kernels.harness import KernelMachine
 from pentsim.kernels.scene import MAX_SIZE, Scene
 from pentsim.masm.errors import PentsimError
@@ -29,6 +34,7 @@ from pentsim.render.metrics import compare
 MAX_OCTAVES = 10
 EXIT_MISMATCH = 1
 PROGRESS_AFTER = 1.0  # seconds before the progress line appears
+ENGINES = ("batched", "scalar")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -36,7 +42,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "render", help="draw noise, fBm, wood or marble with the asm kernels into a PNG",
         description="Run the MMX texture passes of asm/kernels/passes.asm on the simulator, "
-                    "scanline by scanline, write the 16-bit pixels as a PNG, and compare "
+                    "every scanline at once, write the 16-bit pixels as a PNG, and compare "
                     "them with the exact numpy twin (must be 0 pixels different) and with "
                     "the float ideal (PSNR, max error in code units). No timing model runs unless "
                     "--report or --sample asks for one.")
@@ -65,6 +71,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--diff", metavar="FILE.png",
                    help=f"write |asm - reference| x{image.DIFF_GAIN} (against the ideal when "
                         "it is computed, else the twin)")
+    p.add_argument("--engine", default="batched", choices=ENGINES,
+                   help="batched (default): every scanline a lane of one batch, run in "
+                        "lockstep; scalar: scanline by scanline on the interpreter. The "
+                        "pixels are the same; --report always runs scalar")
     sampling.add_report_options(p)
     p.set_defaults(handler=run)
     return p
@@ -131,13 +141,18 @@ class Rendered:
     seconds: float
     exact: np.ndarray | None
     ideal: np.ndarray | None
+    engine: str = "batched"
 
 
 def render(scene: Scene, effect: int | None, reference: str,
-           progress: Progress | None = None, machine: KernelMachine | None = None) -> Rendered:
-    """Draw `scene` with the asm (lit with `effect` if given) and its references; a traced
-    `machine` (from `sampling.report_machine`) times it as it draws."""
-    machine = machine or KernelMachine(scene.fmt)
+           progress: Progress | None = None,
+           machine: KernelMachine | BatchKernelMachine | None = None,
+           engine: str = "batched") -> Rendered:
+    """Draw `scene` with the asm (lit with `effect` if given) and its references, on
+    `engine`; a traced `machine` (from `sampling.report_machine`) times it as it draws."""
+    if machine is None:
+        machine = BatchKernelMachine(scene.fmt) if engine == "batched" else \
+            KernelMachine(scene.fmt)
     result, turb = machine.render(scene, progress, with_turbulence=effect == 2)
     if progress is not None:
         progress.close()
@@ -147,7 +162,8 @@ def render(scene: Scene, effect: int | None, reference: str,
         pixels = lighting.apply(pixels, scene.fmt, effect, turb, drawn)
     exact = _exact(scene, effect) if reference in ("exact", "both") else None
     ideal = _ideal(scene, effect) if reference in ("ideal", "both") else None
-    return Rendered(pixels, result.steps, result.seconds, exact, ideal)
+    used = "batched" if isinstance(machine, BatchKernelMachine) else "scalar"
+    return Rendered(pixels, result.steps, result.seconds, exact, ideal, used)
 
 
 def _exact(scene: Scene, effect: int | None) -> np.ndarray:
@@ -173,12 +189,13 @@ def run(args: argparse.Namespace) -> int:
     effect = None if args.lighting == "none" else int(args.lighting)
     label = f"pentsim render {scene.texture} {scene.width}x{scene.height}"
     out = args.out or f"{scene.texture}.png"
-    done = render(scene, effect, args.reference, Progress(label), timed)
+    done = render(scene, effect, args.reference, Progress(label), timed,
+                  getattr(args, "engine", "batched"))
     image.write_png(out, image.to_rgb888(done.pixels, scene.fmt))
     n = scene.width * scene.height
     print(f"{out}: {_describe(scene, effect)}")
     print(f"asm: {done.steps:,} instructions ({done.steps / n:.1f} per pixel) "
-          f"in {done.seconds:.1f} s")
+          f"in {done.seconds:.2f} s on the {done.engine} engine")
     status = 0
     if done.exact is not None:
         mismatches = int(np.count_nonzero(done.pixels != done.exact))

@@ -1,0 +1,151 @@
+"""Draw a Scene with every scanline at once: the texture passes in a `Batch`, a lane a row.
+
+`KernelMachine.render` runs the passes scanline by scanline on the scalar interpreter;
+`BatchKernelMachine.render` makes each scanline a lane of one `pentsim.exec.batch.Batch`
+(up to `BLOCK` rows at a time, to bound memory: about 120 KiB a lane) and makes every
+pass call once for all of them. A row's spans all have the same x0 and length as every
+other row's (`Scene.row_spans` depends only on the width), so span j of every row is one
+batch call whose coordinates differ per lane. The calls, their arguments and the variables
+they read are `harness.pass_call`, `pass_memory` and `turbulence_calls`, the scalar
+harness's own, so the two engines draw from the same description and must give the same
+pixels (tests/kernels/test_batched.py compares them with each other and with the twins).
+
+Rows are padded to the block's lane count by repeating the block's last row (a batch's
+lane count is fixed when it is built); the padding's pixels and steps are dropped.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from pentsim.exec.batch import Batch
+from pentsim.exec.faults import ExecFault
+from pentsim.kernels.harness import (
+    ROW_WORDS,
+    TURB_WORDS,
+    RenderResult,
+    load_passes,
+    pass_call,
+    pass_memory,
+    turbulence_calls,
+)
+from pentsim.kernels.scene import Scene, Span
+from pentsim.kernels.tables import tables
+from pentsim.masm import Program
+
+BLOCK = 512  # rows per batch
+
+
+class BatchKernelMachine:
+    """passes.asm in a Batch with the tables of one pixel format: one lane per scanline."""
+
+    def __init__(self, fmt: str = "565", program: Program | None = None, block: int = BLOCK):
+        self.fmt = fmt
+        self.program = program if program is not None else load_passes()
+        self.block = block
+        self.batch: Batch | None = None
+        self.steps = 0
+        self.scalar_steps = 0  # lane-steps the batch ran lane by lane (its fallback)
+
+    def _batch(self, lanes: int) -> Batch:
+        """A batch of `lanes` lanes with the harness's tables and buffers (the same names,
+        sizes and order as KernelMachine's, so the same addresses)."""
+        if self.batch is None or self.batch.lanes != lanes:
+            b = Batch(self.program, lanes)
+            for name, data in tables(self.fmt).symbols().items():
+                b.write(name, data)
+            self.screen = b.add_buffer("screen", 2 * ROW_WORDS)
+            self.zrow = b.add_buffer("zrow", 2 * ROW_WORDS)
+            b.add_buffer("uvTable", 16 * (TURB_WORDS // 4))
+            self.params = b.add_buffer("perspParams", 4 * 6)
+            self.batch = b
+        return self.batch
+
+    def render(self, scene: Scene, progress: Callable[[int, int], None] | None = None,
+               with_turbulence: bool = False) -> tuple[RenderResult, np.ndarray | None]:
+        """Draw `scene` (as KernelMachine.render) with every row a lane."""
+        if scene.fmt != self.fmt:
+            raise ValueError(f"this machine holds {self.fmt} tables, the scene wants "
+                             f"{scene.fmt}")
+        start, steps0 = time.perf_counter(), self.steps
+        pixels = scene.background() if scene.zbuffer else np.zeros(
+            (scene.height, scene.width), dtype=np.uint16)
+        zbuf = scene.initial_zbuf() if scene.zbuffer else None
+        turb = np.zeros((scene.height, scene.width), dtype=np.uint16) if with_turbulence \
+            else None
+        lanes = min(self.block, scene.height)
+        for y0 in range(0, scene.height, lanes):
+            rows = list(range(y0, min(y0 + lanes, scene.height)))
+            self._render_rows(scene, rows, lanes, pixels, zbuf, turb, progress)
+        result = RenderResult(pixels, zbuf, self.steps - steps0, time.perf_counter() - start)
+        return result, turb
+
+    def _render_rows(self, scene: Scene, rows: list[int], lanes: int, pixels: np.ndarray,
+                     zbuf: np.ndarray | None, turb: np.ndarray | None,
+                     progress: Callable[[int, int], None] | None) -> None:
+        b = self._batch(lanes)
+        padded = rows + [rows[-1]] * (lanes - len(rows))
+        b.write_lanes(self.screen, pixels[padded])
+        if zbuf is not None:
+            b.write_lanes(self.zrow, zbuf[padded])
+        spans = [scene.row_spans(y) for y in padded]
+        columns = len(spans[0])
+        for j in range(columns):
+            column = [row[j] for row in spans]
+            first = column[0]
+            z = self.zrow + 2 * first.x0 if zbuf is not None else 0
+            screen = self.screen + 2 * first.x0
+            for name in pass_memory(first, z):
+                b.write_lanes(name, _dwords([pass_memory(s, z)[name] for s in column]))
+            entry = pass_call(scene, first, screen)[0]
+            self._call(entry, [pass_call(scene, s, screen)[1] for s in column], rows)
+            if turb is not None:
+                words = self._span_turbulence(scene, column, rows)
+                turb[rows, first.x0:first.x0 + first.n] = words[:len(rows)]
+            if progress is not None:
+                progress(rows[0] + len(rows) * (j + 1) // columns, scene.height)
+        w = scene.width
+        pixels[rows] = b.read(self.screen, 2 * w, dtype=np.uint16)[:len(rows)]
+        if zbuf is not None:
+            zbuf[rows] = b.read(self.zrow, 2 * w, dtype=np.int16)[:len(rows)]
+
+    def _call(self, entry: str, per_lane: Sequence[Sequence[int]], rows: list[int]) -> None:
+        """One call in every lane, lane k with the arguments per_lane[k]; a fault names
+        the scanline."""
+        args = np.array(per_lane, dtype=np.int64).T
+        b = self.batch
+        assert b is not None
+        scalar0 = b.scalar_steps
+        result = b.call(entry, list(args))
+        self.steps += int(result.steps[:len(rows)].sum())
+        self.scalar_steps += b.scalar_steps - scalar0
+        if result.faults:
+            lane = min(result.faults)
+            fault: ExecFault = result.faults[lane]
+            where = f"scanline {rows[min(lane, len(rows) - 1)]}"
+            fault.hint = f"{fault.hint}; {where}" if fault.hint else where
+            raise fault
+
+    def _span_turbulence(self, scene: Scene, column: list[Span], rows: list[int]
+                         ) -> np.ndarray:
+        """KernelMachine.span_turbulence for every lane: (lanes, Num_Pix) words."""
+        b = self.batch
+        assert b is not None
+        first = column[0]
+        quads = (first.n + 3) // 4
+        b.write("turbulenceBuf", np.zeros(4 * quads, np.uint16))
+        setups = [turbulence_calls(scene, s, self.params, b) for s in column]
+        if setups[0][0] is not None:
+            b.write_lanes(self.params, np.array([p for p, _ in setups]))
+        for k, (entry, _) in enumerate(setups[0][1]):
+            self._call(entry, [calls[k][1] for _, calls in setups], rows)
+        words = b.read("turbulenceBuf", 8 * quads, dtype=np.uint16).copy()
+        words[:, 0] = words[:, 1]
+        return words[:, :first.n]
+
+
+def _dwords(values: Sequence[int]) -> np.ndarray:
+    return (np.array(values, dtype=np.int64) & 0xFFFFFFFF).astype(np.uint32).reshape(-1, 1)
