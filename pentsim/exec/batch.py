@@ -46,12 +46,7 @@ from pentsim.exec.faults import ExecFault, Halt, StepLimit
 from pentsim.exec.lane_compile import HALTED, Diverge, LaneContext, NeedsScalar, build_lanes
 from pentsim.exec.lane_memory import LaneMemory
 from pentsim.exec.lane_state import Home, LaneState
-from pentsim.exec.machine import (
-    DEFAULT_MAX_STEPS,
-    STACK_TOP,
-    Machine,
-    _raw,
-)
+from pentsim.exec.machine import DEFAULT_MAX_STEPS, STACK_TOP, Machine, _raw, set_register
 from pentsim.exec.memory import MemoryFault
 from pentsim.exec.state import CpuState
 from pentsim.isa import registers
@@ -87,8 +82,9 @@ class Batch:
         self.scalar = Machine(program)  # the fallback; its regions point at lane rows
         self.memory = LaneMemory(lanes)
         for region in self.scalar.memory.regions:
-            self.memory.add_region(region.name, region.base, bytes(region.data),
-                                   region.writable)
+            data = bytes(region.data)
+            self.memory.add_region(region.name, region.base,
+                                   data if data.strip(b"\0") else len(data), region.writable)
         self.state = LaneState(lanes)
         ctx = LaneContext(program, self.state, self.memory)
         built = [build_lanes(instr, ctx) for instr in program.instructions]
@@ -143,15 +139,29 @@ class Batch:
         return data.view(dtype) if dtype is not None else data
 
     def set_register(self, name: str, values: int | Sequence[int] | np.ndarray) -> None:
-        """Set a register in every lane: one value, or one per lane."""
+        """Set a register in every lane (one value, or one per lane), as
+        `Machine.set_register` does."""
+        key = name.lower()
         per_lane = np.broadcast_to(np.asarray(values, dtype=object), (self.lanes,))
-        probe = self.scalar
-        self.state.settle()
-        out: dict[str, list[int]] = {}
-        for k in range(self.lanes):  # the scalar rules (names, aliases, masks), per lane
-            _load_scalar(probe.state, self.state, k, self.state.lazy)
-            probe.set_register(name, int(per_lane[k]))
-            for key, value in _scalar_fields(probe.state).items():
+        if key in registers.GPR32:
+            self.state.gpr[registers.GPR32.index(key)] = _uint(per_lane, 32)
+            return
+        if key.startswith("mm") and registers.lookup(key) is not None:
+            n = registers.lookup(key).number
+            self.state.sync_sexp()
+            self.state.mm[n] = _uint(per_lane, 64)
+            self.state.sexp[n] = 0xFFFF
+            return
+        self.set_cpu_states([_with_register(self.cpu_state(k), name, int(v))
+                             for k, v in enumerate(per_lane)])
+
+    def set_cpu_states(self, states: Sequence[CpuState]) -> None:
+        """Give lane k the registers, flags and x87 state of states[k]."""
+        if len(states) != self.lanes:
+            raise PentsimError(f"set_cpu_states wants one state per lane ({self.lanes})")
+        out: dict[str, list] = {}
+        for cpu in states:
+            for key, value in _scalar_fields(cpu).items():
                 out.setdefault(key, []).append(value)
         _store_fields(self.state, out, self._identity)
 
@@ -305,6 +315,17 @@ class Batch:
 
 def _scalar_only() -> int:
     raise NeedsScalar
+
+
+def _uint(values: np.ndarray, bits: int) -> np.ndarray:
+    mask = (1 << bits) - 1
+    return np.array([int(v) & mask for v in values], np.uint32 if bits == 32 else np.uint64)
+
+
+def _with_register(cpu: CpuState, name: str, value: int) -> CpuState:
+    """`cpu` after `machine.set_register` (the scalar rules: names, aliases, masks)."""
+    set_register(cpu, name, value)
+    return cpu
 
 
 _GPR_NAMES = registers.GPR32

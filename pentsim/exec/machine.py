@@ -105,6 +105,29 @@ def _raw(data) -> bytes:
     return bytes(data)
 
 
+def set_register(st: CpuState, name: str, value: int) -> None:
+    """Set a register by name (eax…edi and their parts, mm0…mm7, eflags, fpu_cw)."""
+    key = name.lower()
+    if key == "eflags":
+        st.set_eflags(value)
+        return
+    if key in ("fpu_cw", "cw"):
+        st.cw = value & 0xFFFF
+        return
+    reg = registers.lookup(key)
+    if reg is None or reg.kind not in ("gpr", "mmx"):
+        known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
+        raise PentsimError(f"cannot set {name}", did_you_mean(name, known) or
+                           "registers: eax…edi (and ax, al …), mm0…mm7, eflags, fpu_cw")
+    if reg.kind == "mmx":
+        st.mant[reg.number] = value & ((1 << 64) - 1)
+        st.sexp[reg.number] = 0xFFFF
+        return
+    full = registers.GPR32.index(reg.full)
+    mask = reg.mask
+    st.gpr[full] = (st.gpr[full] & ~mask & 0xFFFFFFFF) | ((value << reg.shift) & mask)
+
+
 def _kind(instr: Instr) -> str:
     from pentsim.isa.table import spec
 
@@ -207,26 +230,7 @@ class Machine:
 
     # ---- registers ----------------------------------------------------------------------
     def set_register(self, name: str, value: int) -> None:
-        st = self.state
-        key = name.lower()
-        if key == "eflags":
-            st.set_eflags(value)
-            return
-        if key in ("fpu_cw", "cw"):
-            st.cw = value & 0xFFFF
-            return
-        reg = registers.lookup(key)
-        if reg is None or reg.kind not in ("gpr", "mmx"):
-            known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
-            raise PentsimError(f"cannot set {name}", did_you_mean(name, known) or
-                               "registers: eax…edi (and ax, al …), mm0…mm7, eflags, fpu_cw")
-        if reg.kind == "mmx":
-            st.mant[reg.number] = value & ((1 << 64) - 1)
-            st.sexp[reg.number] = 0xFFFF
-            return
-        full = registers.GPR32.index(reg.full)
-        mask = reg.mask
-        st.gpr[full] = (st.gpr[full] & ~mask & 0xFFFFFFFF) | ((value << reg.shift) & mask)
+        set_register(self.state, name, value)
 
     # ---- calls --------------------------------------------------------------------------
     def entry_index(self, entry: str | None) -> int:
