@@ -454,7 +454,7 @@ def _recorder(rule: alu.FlagRule, st: LaneState):
     partial = writes != alu.STATUS
 
     def record(a, b, r, bits: int, cf=0) -> None:
-        if partial and st.lazy_writes & ~writes:
+        if partial:
             st.defer((fn, a, b, r, bits, cf), writes)
             return
         st.lazy = (fn, a, b, r, bits, cf)

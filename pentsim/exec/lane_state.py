@@ -97,13 +97,20 @@ class LaneState:
             self.lazy = lazy[:6]
 
     def defer(self, record: tuple, writes: int) -> None:
-        """Leave a record that writes fewer bits than the pending one (INC and DEC keep
-        CF). The scalar core makes the pending record real first; here the two are
-        chained and evaluated, older first, only when read, so `add; dec; jnz` costs no
-        flag evaluation at all. A chain longer than two is made real."""
+        """Leave a record that writes fewer bits than all of EFLAGS (INC and DEC keep CF).
+        The scalar core makes a pending record that owns other bits real first; here the
+        two are chained and evaluated, older first, only when read, so `add; dec; jnz`
+        costs no flag evaluation at all. A record that replaces the newer half of a
+        chain keeps the older half; a chain that would grow to three is made real."""
         old = self.lazy
-        if old is not None and len(old) == 6:
+        if old is None:
+            self.lazy = record
+        elif len(old) == 7 and not self.lazy_writes & ~writes:
+            self.lazy = (*record, old[6])
+        elif len(old) == 6 and self.lazy_writes & ~writes:
             self.lazy = (*record, (old, self.lazy_writes))
+        elif len(old) == 6:
+            self.lazy = record
         else:
             self.eflags()
             self.lazy = record

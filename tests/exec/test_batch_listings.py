@@ -1,0 +1,79 @@
+"""Every runnable listing in asm/, its cases as the lanes of one batch, against the scalar
+engine lane by lane.
+
+The inputs are those of the unicorn tests, random within each listing's documented
+domain: the article's listings and the kernels (tests/oracle/test_listings_unicorn.py),
+every pass of passes.asm with its own pixel count, pixel format, octave count and Z-buffer
+on or off in each lane (tests/kernels/test_unicorn.py), and the method variants of
+variants.asm (tests/kernels/test_variants.py). Lanes of one batch therefore take different
+trip counts and branches, and the x87 code (fast_ftol, c_ftol, the division passes) runs
+lane by lane inside otherwise vectorised calls.
+"""
+
+from __future__ import annotations
+
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pentsim import load
+from pentsim.isa.registers import GPR32
+from pentsim.kernels.harness import load_passes
+from tests.exec.lanes_check import Lane, run_both
+from tests.kernels import test_unicorn as passes_inputs
+from tests.kernels import test_variants as variant_inputs
+from tests.oracle import test_listings_unicorn as listings
+
+ROOT = Path(__file__).resolve().parents[2]
+LANES = 25
+
+
+def _regs(rng) -> dict[str, int]:
+    return {n: int(rng.integers(0, 1 << 32)) for n in GPR32 if n != "esp"}
+
+
+def _check(program, entry: str, make, lanes: int = LANES) -> None:
+    rng = np.random.default_rng(zlib.crc32(entry.encode()))
+    cases = []
+    for _ in range(lanes):
+        memory, args = make(rng)
+        cases.append(Lane(regs=_regs(rng), memory=memory, args=list(args)))
+    outcome = run_both(program, entry, cases)
+    assert not outcome.differences, outcome.report()
+
+
+@pytest.mark.parametrize("entry", sorted(listings.LISTINGS))
+def test_listing(entry: str) -> None:
+    path, inputs = listings.LISTINGS[entry]
+    _check(load(ROOT / path), entry, inputs)
+
+
+@pytest.mark.parametrize("entry", passes_inputs.PLAIN + passes_inputs.PERSPECTIVE)
+def test_pass(entry: str) -> None:
+    _check(load_passes(), entry, lambda rng: passes_inputs._inputs(rng, entry), lanes=16)
+
+
+@pytest.mark.parametrize("entry", variant_inputs.UNICORN_ENTRIES)
+def test_variant(entry: str) -> None:
+    program = load(variant_inputs.VARIANTS)
+    _check(program, entry, lambda rng: variant_inputs._unicorn_inputs(rng, entry, program),
+           lanes=12)
+
+
+def test_every_runnable_listing_is_run() -> None:
+    files = {f for f, _ in listings.LISTINGS.values()} | set(listings.COVERED_ELSEWHERE)
+    runnable = {str(p.relative_to(ROOT)) for p in (ROOT / "asm").rglob("*.asm")
+                if listings._runnable(p)}
+    assert runnable == files
+    assert listings.COVERED_ELSEWHERE == {"asm/kernels/passes.asm": ANY,
+                                          "asm/kernels/variants/variants.asm": ANY}
+
+
+class _Any:
+    def __eq__(self, other) -> bool:
+        return True
+
+
+ANY = _Any()
