@@ -76,7 +76,7 @@ def _run(args: argparse.Namespace) -> int:
     program = assemble(args.file)
     regs, memory, call_args = _inputs(args)
     result = run(program, args.entry, regs=regs, memory=memory, args=call_args,
-                 max_steps=args.max_steps)
+                 max_steps=args.max_steps, engine=args.engine)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
@@ -234,6 +234,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("file", metavar="FILE", help="MASM listing to run")
     add_inputs(r)
     r.add_argument("--json", action="store_true", help="print the final state as JSON")
+    r.add_argument("--engine", choices=("scalar", "batched"), default="scalar",
+                   help="scalar (default) or batched: the call as the one lane of a batch "
+                        "(the engine `pentsim render` draws with); the same result")
     r.set_defaults(handler=_run)
 
     c = commands.add_parser(

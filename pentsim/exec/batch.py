@@ -165,6 +165,19 @@ class Batch:
                 out.setdefault(key, []).append(value)
         _store_fields(self.state, out, self._identity)
 
+    def lane_machine(self, lane: int) -> Machine:
+        """A scalar Machine holding lane `lane`'s registers and memory (a copy)."""
+        m = Machine(self.program)
+        for name in self.scalar.memory.regions[len(m.memory.regions):]:
+            m.add_buffer(name.name, len(name.data))
+        for region, mine in zip(m.memory.regions, self.memory.regions):
+            region.data[:] = mine.lane_view(lane)
+        cpu, st = self.cpu_state(lane), m.state
+        st.gpr[:], st.mant[:], st.sexp[:], st.tags[:] = cpu.gpr, cpu.mant, cpu.sexp, cpu.tags
+        st.flags, st.top, st.cw, st.sw, st.mmx_since = cpu.flags, cpu.top, cpu.cw, cpu.sw, \
+            cpu.mmx_since
+        return m
+
     def cpu_state(self, lane: int) -> CpuState:
         """Lane `lane`'s registers as a scalar CpuState (EFLAGS materialised)."""
         self.state.sync_sexp()
@@ -308,7 +321,8 @@ class Batch:
         """The scalar engine's located fault, naming the lane."""
         self.scalar._pc = index
         located = self.scalar._locate(e)
-        located.message += f" [lane {lane}]"
+        if self.lanes > 1:
+            located.message += f" [lane {lane}]"
         located.lane = lane  # type: ignore[attr-defined]
         return located
 

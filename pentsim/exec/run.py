@@ -8,13 +8,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pentsim.exec.machine import DEFAULT_MAX_STEPS, Machine, Trace
+from pentsim.exec.state import CpuState
 from pentsim.isa import f80, registers
 from pentsim.masm.program import Program
 
 
 def register_values(machine: Machine) -> dict[str, int]:
     """Every architectural register a user may ask about, by name."""
-    st = machine.state
+    return state_values(machine.state)
+
+
+def state_values(st: CpuState) -> dict[str, int]:
+    """`register_values` of a CpuState."""
     values = {name: st.gpr[n] for n, name in enumerate(registers.GPR32)}
     values["eflags"] = st.eflags()
     values.update({f"mm{i}": st.mant[i] for i in range(8)})
@@ -59,12 +64,16 @@ class Run:
 def run(program: Program, entry: str | None = None, regs: Mapping[str, int] | None = None,
         memory: Mapping[str | int, bytes | np.ndarray] | None = None,
         args: Sequence[int] = (), max_steps: int = DEFAULT_MAX_STEPS,
-        trace: bool = False) -> Run:
+        trace: bool = False, engine: str = "scalar") -> Run:
     """Run `entry` (default: the END entry, else the first PROC) once from a fresh state.
 
     The start state is GPRs 0, ESP at the top of a 64 KiB stack, EFLAGS 2 and the FPU as
     after FNINIT; `regs` and `memory` (symbol or address -> bytes/array) change it first.
+    `engine="batched"` runs it as the one lane of a `Batch` (no Trace), which must end the
+    same way.
     """
+    if engine == "batched":
+        return _run_batched(program, entry, regs, memory, args, max_steps)
     machine = Machine(program, trace=trace)
     for where, data in (memory or {}).items():
         machine.write(where, data)
@@ -73,3 +82,20 @@ def run(program: Program, entry: str | None = None, regs: Mapping[str, int] | No
     initial = register_values(machine)
     result = machine.call(entry, args=args, max_steps=max_steps)
     return Run(machine, result.steps, result.trace, result.warnings, initial)
+
+
+def _run_batched(program: Program, entry: str | None, regs: Mapping[str, int] | None,
+                 memory: Mapping[str | int, bytes | np.ndarray] | None, args: Sequence[int],
+                 max_steps: int) -> Run:
+    """`run` on a one-lane Batch; the Run holds a Machine with the lane's final state."""
+    from pentsim.exec.batch import Batch
+
+    batch = Batch(program, 1)
+    for where, data in (memory or {}).items():
+        batch.write(where, data)
+    for name, value in (regs or {}).items():
+        batch.set_register(name, value)
+    initial = state_values(batch.cpu_state(0))
+    result = batch.call(entry, args=args, max_steps=max_steps)
+    result.raise_first()
+    return Run(batch.lane_machine(0), int(result.steps[0]), None, result.warnings, initial)
