@@ -32,7 +32,7 @@ from pentsim.kernels.harness import (
     pass_memory,
     turbulence_calls,
 )
-from pentsim.kernels.scene import Scene, Span
+from pentsim.kernels.scene import Scene, SpanColumn
 from pentsim.kernels.tables import tables
 from pentsim.masm import Program
 
@@ -91,35 +91,39 @@ class BatchKernelMachine:
         b.write_lanes(self.screen, pixels[padded])
         if zbuf is not None:
             b.write_lanes(self.zrow, zbuf[padded])
-        spans = [scene.row_spans(y) for y in padded]
-        columns = len(spans[0])
-        for j in range(columns):
-            column = [row[j] for row in spans]
-            first = column[0]
-            z = self.zrow + 2 * first.x0 if zbuf is not None else 0
-            screen = self.screen + 2 * first.x0
-            for name in pass_memory(first, z):
-                b.write_lanes(name, _dwords([pass_memory(s, z)[name] for s in column]))
-            entry = pass_call(scene, first, screen)[0]
-            self._call(entry, [pass_call(scene, s, screen)[1] for s in column], rows)
+        columns = scene.span_columns(padded)
+        for j, column in enumerate(columns):
+            z = self.zrow + 2 * column.x0 if zbuf is not None else 0
+            screen = self.screen + 2 * column.x0
+            for name, value in pass_memory(column, z).items():
+                self._write(name, value)
+            self._call(*pass_call(scene, column, screen), rows)
             if turb is not None:
                 words = self._span_turbulence(scene, column, rows)
-                turb[rows, first.x0:first.x0 + first.n] = words[:len(rows)]
+                turb[rows, column.x0:column.x0 + column.n] = words[:len(rows)]
             if progress is not None:
-                progress(rows[0] + len(rows) * (j + 1) // columns, scene.height)
+                progress(rows[0] + len(rows) * (j + 1) // len(columns), scene.height)
         w = scene.width
         pixels[rows] = b.read(self.screen, 2 * w, dtype=np.uint16)[:len(rows)]
         if zbuf is not None:
             zbuf[rows] = b.read(self.zrow, 2 * w, dtype=np.int16)[:len(rows)]
 
-    def _call(self, entry: str, per_lane: Sequence[Sequence[int]], rows: list[int]) -> None:
-        """One call in every lane, lane k with the arguments per_lane[k]; a fault names
+    def _write(self, where: str | int, value: int | np.ndarray) -> None:
+        """A dword: the same in every lane, or one per lane."""
+        b = self.batch
+        assert b is not None
+        if isinstance(value, np.ndarray):
+            b.write_lanes(where, (value & 0xFFFFFFFF).astype(np.uint32).reshape(-1, 1))
+        else:
+            b.write(where, np.uint32(value & 0xFFFFFFFF))
+
+    def _call(self, entry: str, args: Sequence[int | np.ndarray], rows: list[int]) -> None:
+        """One call in every lane (an argument is one value or one per lane); a fault names
         the scanline."""
-        args = np.array(per_lane, dtype=np.int64).T
         b = self.batch
         assert b is not None
         scalar0 = b.scalar_steps
-        result = b.call(entry, list(args))
+        result = b.call(entry, args)
         self.steps += int(result.steps[:len(rows)].sum())
         self.scalar_steps += b.scalar_steps - scalar0
         if result.faults:
@@ -129,23 +133,20 @@ class BatchKernelMachine:
             fault.hint = f"{fault.hint}; {where}" if fault.hint else where
             raise fault
 
-    def _span_turbulence(self, scene: Scene, column: list[Span], rows: list[int]
+    def _span_turbulence(self, scene: Scene, column: SpanColumn, rows: list[int]
                          ) -> np.ndarray:
         """KernelMachine.span_turbulence for every lane: (lanes, Num_Pix) words."""
         b = self.batch
         assert b is not None
-        first = column[0]
-        quads = (first.n + 3) // 4
+        quads = (column.n + 3) // 4
         b.write("turbulenceBuf", np.zeros(4 * quads, np.uint16))
-        setups = [turbulence_calls(scene, s, self.params, b) for s in column]
-        if setups[0][0] is not None:
-            b.write_lanes(self.params, np.array([p for p, _ in setups]))
-        for k, (entry, _) in enumerate(setups[0][1]):
-            self._call(entry, [calls[k][1] for _, calls in setups], rows)
+        params, calls = turbulence_calls(scene, column, self.params, b)
+        if params is not None:
+            b.write_lanes(self.params, params.T.copy())
+        for entry, args in calls:
+            self._call(entry, args, rows)
         words = b.read("turbulenceBuf", 8 * quads, dtype=np.uint16).copy()
         words[:, 0] = words[:, 1]
-        return words[:, :first.n]
+        return words[:, :column.n]
 
 
-def _dwords(values: Sequence[int]) -> np.ndarray:
-    return (np.array(values, dtype=np.int64) & 0xFFFFFFFF).astype(np.uint32).reshape(-1, 1)

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from pentsim.exec import Machine
-from pentsim.kernels.scene import MAX_SIZE, Scene, Span
+from pentsim.kernels.scene import MAX_SIZE, Scene, Span, SpanColumn
 from pentsim.kernels.tables import tables
 from pentsim.listings import listing
 from pentsim.masm import Program, assemble
@@ -166,32 +166,36 @@ class KernelMachine:
             zbuf[y] = self.machine.read(self.zrow, 2 * w, dtype=np.int16)
 
 
-def pass_memory(span: Span, zbuf: int) -> dict[str, int]:
+def pass_memory(span: Span | SpanColumn, zbuf: int) -> dict[str, int]:
     """The variables a pass reads besides its arguments (passes.asm's scanlineOut): the
-    Z-buffer pointer (0: none) and the span's 16.16 Z start and step."""
+    Z-buffer pointer (0: none) and the span's 16.16 Z start and step (per row, from a
+    SpanColumn)."""
     return {"z_buffer": zbuf, "z_start": span.z_start, "dz": span.dz}
 
 
-def pass_call(scene: Scene, span: Span, screen: int) -> tuple[str, list[int]]:
+def pass_call(scene: Scene, span: Span | SpanColumn, screen: int) -> tuple[str, list]:
     """The pass entry for `span` and its arguments, writing to `screen`: the entry and the
-    variant's arguments come from the scene's registry row."""
+    variant's arguments come from the scene's registry row (a SpanColumn gives the
+    coordinates as arrays, one per row)."""
     kind = scene.kind
     args = [*span.args(scene.perspective), span.n, screen, scene.pass_octaves,
             *kind.variant(scene.variant).pass_args]
     return kind.pass_entry(scene.perspective), args
 
 
-def turbulence_calls(scene: Scene, span: Span, params: int, machine
-                     ) -> tuple[np.ndarray | None, list[tuple[str, list[int]]]]:
+def turbulence_calls(scene: Scene, span: Span | SpanColumn, params: int, machine
+                     ) -> tuple[np.ndarray | None, list[tuple[str, list]]]:
     """The calls that leave a span's turbulence in turbulenceBuf (`span_turbulence`): the
-    six perspective parameters to write at `params` first (None without perspective) and
-    the (entry, arguments) to call. `machine` resolves symbols (a Machine or a Batch)."""
+    six perspective parameters to write at `params` first (None without perspective; a
+    SpanColumn gives (6, rows)) and the (entry, arguments) to call. `machine` resolves
+    symbols (a Machine or a Batch)."""
     quads = (span.n + 3) // 4
     base = machine.address("turbulenceBuf")
     if not scene.perspective:
         return None, [("SIMD_Octave", [span.u, span.v, span.du, span.dv, quads, base,
                                        scene.pass_octaves])]
-    values = np.array([span.u, span.v, span.du, span.dv, span.ddu, span.ddv], np.uint32)
+    values = np.array([span.u, span.v, span.du, span.dv, span.ddu, span.ddv],
+                      np.int64).astype(np.uint32)
     uv_out = machine.address("uv_out")
     return values, [("perspSetup", [params, 4 * quads]),
                     ("SIMD_Octave_UV", [uv_out, quads, base, scene.pass_octaves])]

@@ -68,6 +68,36 @@ class Span:
         return base + [self.ddu, self.ddv] if perspective else base
 
 
+@dataclass(frozen=True, eq=False)
+class SpanColumn:
+    """The span at x0 of several rows (every row of a scene is cut at the same x0s): the
+    Span fields as arrays with one entry per row (int64 holding the unsigned 32-bit
+    values), so a batch can give each row's pass call its own coordinates."""
+
+    y: np.ndarray
+    x0: int
+    n: int
+    u: np.ndarray
+    v: np.ndarray
+    du: np.ndarray
+    dv: np.ndarray
+    ddu: np.ndarray
+    ddv: np.ndarray
+    z_start: np.ndarray
+    dz: np.ndarray
+
+    def args(self, perspective: bool) -> list[np.ndarray]:
+        """Span.args, one array per argument."""
+        base = [self.u, self.v, self.du, self.dv]
+        return base + [self.ddu, self.ddv] if perspective else base
+
+    def row(self, k: int) -> Span:
+        """The k-th row's Span."""
+        return Span(int(self.y[k]), self.x0, self.n, *(int(getattr(self, f)[k]) for f in
+                                                        ("u", "v", "du", "dv", "ddu", "ddv",
+                                                         "z_start", "dz")))
+
+
 @dataclass(frozen=True)
 class Scene:
     texture: str  # a name in pentsim.kernels.registry
@@ -157,31 +187,50 @@ class Scene:
         return self.perspective_span if self.perspective else MAX_SPAN
 
     def row_spans(self, y: int) -> list[Span]:
-        return [self._span(y, x0, min(self.max_span, self.width - x0))
-                for x0 in range(0, self.width, self.max_span)]
+        return [column.row(0) for column in self.span_columns([y])]
 
     def spans(self) -> Iterator[Span]:
+        columns = self.span_columns(range(self.height))
         for y in range(self.height):
-            yield from self.row_spans(y)
+            for column in columns:
+                yield column.row(y)
 
-    def _span(self, y: int, x0: int, n: int) -> Span:
+    def span_columns(self, ys) -> list[SpanColumn]:
+        """The spans of rows `ys`, one SpanColumn per x0 (in order along the row).
+
+        Computed for all the rows at once, with the same floating-point operations per
+        element as for one row (numpy's element-wise arithmetic, and one `polyfit` with a
+        column per row, which fits each column as it fits it alone), so every row gets
+        the same integers whichever rows it is computed with (tests/kernels/test_scene.py).
+        """
+        y = np.asarray(list(ys), dtype=np.int64)
+        return [self._column(y, x0, min(self.max_span, self.width - x0))
+                for x0 in range(0, self.width, self.max_span)]
+
+    def _column(self, y: np.ndarray, x0: int, n: int) -> SpanColumn:
         u, du, ddu = self._steps(0, x0, n, y)
         v, dv, ddv = self._steps(1, x0, n, y)
-        z0 = float(self.z_at(x0, y))
+        z0 = float(self.z_at(x0, 0))  # the plane's Z does not vary with y
         dz = Z_SLOPE / self.width
-        return Span(y, x0, n, u, v, du, dv, ddu, ddv, _fixed(z0, Z_ONE), _fixed(dz, Z_ONE))
+        rows = np.ones(len(y), np.int64)
+        return SpanColumn(y, x0, n, u, v, du, dv, ddu, ddv, rows * _fixed(z0, Z_ONE),
+                          rows * _fixed(dz, Z_ONE))
 
-    def _steps(self, axis: int, x0: int, n: int, y: int) -> tuple[int, int, int]:
-        """(value, step, step of the step) of one coordinate along the span, 10.22."""
+    def _steps(self, axis: int, x0: int, n: int, y: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(value, step, step of the step) of one coordinate along the span, 10.22, for
+        each row of `y`."""
+        rows = y[:, None]
         if not self.perspective:
-            a, b = (self.uv_at(np.array([x0, x0 + 1]), y))[axis]
-            return _fixed(a, UV_ONE), _fixed(b - a, UV_ONE), 0
+            a, b = (self.uv_at(np.array([x0, x0 + 1])[None, :], rows))[axis].T
+            return _fixed_rows(a, UV_ONE), _fixed_rows(b - a, UV_ONE), np.zeros(len(y),
+                                                                                np.int64)
         last = max(n - 1, 1)
         p = np.array([0.0, last / 2, last])
-        f = self.uv_at(x0 + p, y)[axis]
-        c2, c1, c0 = np.polyfit(p, f, 2)  # f(p) = c0 + c1 p + c2 p^2 through the 3 points
+        f = self.uv_at(x0 + p[None, :], rows)[axis]
+        c2, c1, c0 = np.polyfit(p, f.T, 2)  # f(p) = c0 + c1 p + c2 p^2 through the 3 points
         ddu = 2 * c2
-        return _fixed(c0, UV_ONE), _fixed(c1 + c2, UV_ONE), _fixed(ddu, UV_ONE)
+        return _fixed_rows(c0, UV_ONE), _fixed_rows(c1 + c2, UV_ONE), _fixed_rows(ddu, UV_ONE)
 
     # ---- what the screen and Z-buffer hold before the render ---------------------------
     def background(self) -> np.ndarray:
@@ -200,3 +249,8 @@ class Scene:
 def _fixed(x: float, one: int) -> int:
     """A real as fixed point with `one` = 1.0, rounded, as an unsigned 32-bit value."""
     return int(np.rint(float(x) * one)) & 0xFFFFFFFF
+
+
+def _fixed_rows(x: np.ndarray, one: int) -> np.ndarray:
+    """`_fixed` of every element (int64 arrays of the unsigned values)."""
+    return np.rint(np.asarray(x, np.float64) * one).astype(np.int64) & 0xFFFFFFFF
