@@ -264,10 +264,14 @@ class Batch:
         ops, done, k = self.ops, 0, 0
         while done < budget:
             try:
-                for k in range(done, budget):
-                    pc = ops[pc]()
-                    if pc >= watch:
-                        return pc, k + 1, None
+                if watch == _NEVER:
+                    for k in range(done, budget):  # noqa: B007 - k counts the steps if an op raises
+                        pc = ops[pc]()
+                else:
+                    for k in range(done, budget):
+                        pc = ops[pc]()
+                        if pc >= watch:
+                            return pc, k + 1, None
                 return pc, budget, None
             except NeedsScalar:
                 try:

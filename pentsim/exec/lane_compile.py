@@ -34,7 +34,7 @@ import numpy as np
 from pentsim.exec.compile import _ZF_FROM_RESULT, RETURN_SENTINEL, bits_of
 from pentsim.exec.faults import Halt
 from pentsim.exec.lane_flags import condition
-from pentsim.exec.lane_memory import LaneMemory, LaneRegion, load_bytes, store_bytes
+from pentsim.exec.lane_memory import LaneMemory, LaneRegion
 from pentsim.exec.lane_mmx import LANE_OPS, LANE_SHIFTS
 from pentsim.exec.lane_state import SCRATCH, SCRATCH2, LaneState
 from pentsim.isa import alu
@@ -138,21 +138,28 @@ class MemSite:
     region base folded into the displacement. One OR over the offsets checks that every
     slot is inside the region and aligned (the OR is at least every offset, and its low
     bits are zero only if every offset's are); only when that fails are the bounds
-    checked exactly. An operand without registers has one offset, cached per slot mapping.
+    checked exactly. A location is (view, index, parts): an aligned access is one element
+    of the region's view of its own size; a misaligned one is `parts` elements of the
+    widest granule every slot's offset is aligned to (an 8-byte read at offsets that are
+    multiples of 4 is two dwords), gathered as a row and viewed as one value. An operand
+    without registers has one offset, its location cached per slot mapping.
     """
 
-    __slots__ = ("mem", "size", "write_access", "memory", "g", "region", "k", "limit",
-                 "shift", "address", "fixed", "cached", "version")
+    __slots__ = ("mem", "size", "write_access", "memory", "region", "k", "limit", "amask",
+                 "shift", "view", "address", "fixed", "cached", "version", "dtype")
 
     def __init__(self, m: Mem, size: int, write: bool, ctx: LaneContext):
         self.mem, self.size, self.write_access = m, size, write
-        self.memory, self.g = ctx.memory, ctx.state.gpr
+        self.memory = ctx.memory
         self.region: LaneRegion | None = None
+        self.view: np.ndarray | None = None
         self.k = _U32(0)
         self.limit = -1
-        self.shift = {1: 0, 2: 1, 4: 2, 8: 3}[size]
+        self.shift = _LOG2[size]
+        self.amask = size - 1
+        self.dtype = _DTYPES[size]
         self.fixed = m.base is None and m.index is None
-        self.address = _offset_fn(m, self.g)
+        self.address = _offset_fn(m, ctx.state.gpr)
         self.cached: tuple | None = None
         self.version = -1
 
@@ -160,39 +167,35 @@ class MemSite:
         r = self.memory.find(address, self.size, self.write_access)
         if r is None:
             return False
-        self.region = r
+        self.region, self.view = r, r.views[self.size]
         self.k = _U32((self.mem.disp - r.base) & M32)
         self.limit = r.size - self.size
         return True
 
-    def locate(self) -> tuple[LaneRegion, np.ndarray, bool]:
-        """(region, index, aligned): `index` is per slot, in units of the access size
-        when aligned, else in bytes. Raises NeedsScalar when the slots are not all
-        inside one region."""
+    def locate(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """(view, index, parts) of every slot's access; NeedsScalar when the slots are not
+        all inside one region."""
         if self.fixed:
             if self.version == self.memory.version:
                 return self.cached  # type: ignore[return-value]
             return self._locate_fixed()
         off = self.address(self.k)
         o = _OR(off)
-        if o <= self.limit and not o & ((1 << self.shift) - 1):
-            r = self.region
-            return r, (off + r.slot_base) >> self.shift, True  # type: ignore[union-attr]
+        if o <= self.limit and not o & self.amask:
+            return self.view, (off + self.region.slot_base) >> self.shift, 1  # type: ignore
         return self._locate_slow(off)
 
-    def _locate_fixed(self) -> tuple[LaneRegion, np.ndarray, bool]:
+    def _locate_fixed(self) -> tuple[np.ndarray, np.ndarray, int]:
         address = self.mem.disp & M32
         if self.region is None and not self._resolve(address):
             raise NeedsScalar
         r = self.region
-        off = address - r.base  # type: ignore[union-attr]
-        aligned = not off & ((1 << self.shift) - 1)
-        idx = r.slot_base + off  # type: ignore[union-attr]
-        self.cached = (r, idx >> self.shift if aligned else idx, aligned)
+        off = np.full(len(r.slot_base), address - r.base, np.uint32)  # type: ignore
+        self.cached = self._where(off, address - r.base)  # type: ignore[union-attr]
         self.version = self.memory.version
         return self.cached
 
-    def _locate_slow(self, off: np.ndarray) -> tuple[LaneRegion, np.ndarray, bool]:
+    def _locate_slow(self, off: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
         if self.region is None or int(off.max()) > self.limit:
             base = self.region.base if self.region is not None else 0
             first = (int(off[0]) + base - int(self.k) + self.mem.disp) & M32
@@ -201,23 +204,37 @@ class MemSite:
             off = self.address(self.k)
             if int(off.max()) > self.limit:
                 raise NeedsScalar
+        return self._where(off, int(_OR(off)))
+
+    def _where(self, off: np.ndarray, bits: int) -> tuple[np.ndarray, np.ndarray, int]:
+        """The location of in-bounds offsets whose OR is `bits`."""
         r = self.region
-        aligned = not int(_OR(off)) & ((1 << self.shift) - 1)
         idx = off + r.slot_base  # type: ignore[union-attr]
-        return r, idx >> self.shift if aligned else idx, aligned  # type: ignore[return-value]
+        if not bits & self.amask:
+            return self.view, idx >> self.shift, 1  # type: ignore[return-value]
+        granule = min(bits & -bits, self.size // 2)
+        parts = self.size // granule
+        rows = (idx >> _LOG2[granule])[:, None] + _PARTS[parts]
+        return r.views[granule], rows, parts  # type: ignore[union-attr]
 
-    def read(self, where: tuple[LaneRegion, np.ndarray, bool]) -> np.ndarray:
-        r, idx, aligned = where
-        if aligned:
-            return r.views[self.size][idx]
-        return load_bytes(r, idx, self.size)
+    def read(self, where: tuple[np.ndarray, np.ndarray, int]) -> np.ndarray:
+        view, idx, parts = where
+        if parts == 1:
+            return view[idx]
+        return view[idx].view(self.dtype).reshape(-1)
 
-    def write(self, where: tuple[LaneRegion, np.ndarray, bool], value) -> None:
-        r, idx, aligned = where
-        if aligned:
-            r.views[self.size][idx] = value
-        else:
-            store_bytes(r, idx, self.size, value)
+    def write(self, where: tuple[np.ndarray, np.ndarray, int], value) -> None:
+        view, idx, parts = where
+        if parts == 1:
+            view[idx] = value
+            return
+        value = np.ascontiguousarray(np.broadcast_to(value, (len(idx),)), self.dtype)
+        view[idx] = value.view(view.dtype).reshape(len(idx), parts)
+
+
+_LOG2 = {1: 0, 2: 1, 4: 2, 8: 3}
+_DTYPES = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
+_PARTS = {n: np.arange(n) for n in (2, 4, 8)}
 
 
 def _offset_fn(m: Mem, g: list[np.ndarray]) -> Callable[[np.uint32], np.ndarray]:
@@ -225,7 +242,7 @@ def _offset_fn(m: Mem, g: list[np.ndarray]) -> Callable[[np.uint32], np.ndarray]
     displacement and whatever the caller subtracts), specialised to its shape."""
     b = m.base.number if m.base is not None else None
     x = m.index.number if m.index is not None else None
-    sh = _U32({1: 0, 2: 1, 4: 2, 8: 3}[m.scale])
+    sh = _U32(_LOG2[m.scale])
     if b is None and x is None:
         return lambda k: k
     if x is None:
@@ -371,6 +388,14 @@ def _build_movx(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
     dst, src = instr.operands
     d_op, s_op, nxt = Operand(dst, ctx, write=True), Operand(src, ctx), instr.index + 1
     fn, src_bits, dst_bits = row.fn, bits_of(src), bits_of(dst)
+    if row.mnemonic == "movzx" and _is_r32(dst) and isinstance(src, Mem):
+        # a load of the source's width, widened to uint32, is the zero extension itself
+        g, d, site = ctx.state.gpr, dst.reg.number, MemSite(src, src.size, False, ctx)
+
+        def movzx_load() -> int:
+            g[d] = site.read(site.locate()).astype(np.uint32)
+            return nxt
+        return movzx_load
     if row.mnemonic == "movzx":
         def movzx() -> int:
             d_op.put(None, fn(s_op.get(s_op.locate()), src_bits))
@@ -886,41 +911,28 @@ def _build_jecxz(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
 # ---- MMX ---------------------------------------------------------------------------------
 
 
-class _MmxSource:
-    """An MMX instruction's source as a row: a register, or memory loaded into a scratch
-    row (zero-extended from m32). `locate` comes first, `row` after the checks."""
+def _mmx_step(st: LaneState, index: int, bit: int, nxt: int, work: Callable[[], None],
+              before: Callable[[], object] | None = None) -> LaneOp:
+    """An MMX instruction: `before` (locate and load a memory source: may raise
+    NeedsScalar, so it comes first), the MMX entry when the x87 view needs it, `work`, and
+    the destination's sign/exponent marked for 0xFFFF (LaneState.sync_sexp)."""
+    if before is None:
+        def mmx() -> int:
+            if not st.mmx_ready:
+                st.enter_mmx(index)
+            work()
+            st.sexp_pending |= bit
+            return nxt
+        return mmx
 
-    def __init__(self, op, dst: int, ctx: LaneContext):
-        st = ctx.state
-        self.site = None
-        if isinstance(op, Reg) and op.reg.kind == "mmx":
-            s = op.reg.number
-            if s == dst:  # the operations want distinct rows: copy the aliased source
-                scratch, source = st.rows[SCRATCH2], st.rows[s]
-                self.row = lambda where: _copied(scratch, source)
-            else:
-                row = st.rows[s]
-                self.row = lambda where: row
-        elif isinstance(op, Reg):  # MOVD mm, r32
-            scratch, g, n = st.rows[SCRATCH], st.gpr, op.reg.number
-            self.row = lambda where: _filled(scratch, g[n])
-        else:
-            self.site = site = MemSite(op, op.size, False, ctx)
-            scratch = st.rows[SCRATCH]
-            self.row = lambda where: _filled(scratch, site.read(where))
-
-    def locate(self):
-        return None if self.site is None else self.site.locate()
-
-
-def _copied(scratch, source):
-    np.copyto(scratch.u64, source.u64)
-    return scratch
-
-
-def _filled(scratch, values: np.ndarray):
-    np.copyto(scratch.u64, values)
-    return scratch
+    def mmx_load() -> int:
+        before()
+        if not st.mmx_ready:
+            st.enter_mmx(index)
+        work()
+        st.sexp_pending |= bit
+        return nxt
+    return mmx_load
 
 
 def _build_mmx(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
@@ -928,44 +940,35 @@ def _build_mmx(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
     st, nxt, index = ctx.state, instr.index + 1, instr.index
     d = dst.reg.number
     dest, bit = st.rows[d], 1 << d
+    scratch = st.rows[SCRATCH]
     if row.kind == "mmx_shift":
-        shift = LANE_SHIFTS.get(row.mnemonic)
-        if shift is None:
+        make_shift = LANE_SHIFTS.get(row.mnemonic)
+        if make_shift is None:
             return None
+        shift = make_shift(dest)
         if isinstance(src, Imm):
             count = src.value & M32
-
-            def mmx_shift_i() -> int:
-                if not st.mmx_ready:
-                    st.enter_mmx(index)
-                shift(dest, count)
-                st.sexp_pending |= bit
-                return nxt
-            return mmx_shift_i
-        source = _MmxSource(src, d, ctx)
-
-        def mmx_shift() -> int:
-            where = source.locate()
-            counts = source.row(where).u64.copy()
-            if not st.mmx_ready:
-                st.enter_mmx(index)
-            shift(dest, counts)
-            st.sexp_pending |= bit
-            return nxt
-        return mmx_shift
-    fn = LANE_OPS.get(row.mnemonic)
-    if fn is None:
+            return _mmx_step(st, index, bit, nxt, lambda: shift(count))
+        if isinstance(src, Reg):
+            counts = st.rows[src.reg.number].u64  # read before the shift writes
+            return _mmx_step(st, index, bit, nxt, lambda: shift(counts))
+        site = MemSite(src, src.size, False, ctx)
+        loaded = scratch.u64
+        return _mmx_step(st, index, bit, nxt, lambda: shift(loaded),
+                         lambda: np.copyto(loaded, site.read(site.locate())))
+    make = LANE_OPS.get(row.mnemonic)
+    if make is None:
         return None
-    source = _MmxSource(src, d, ctx)
-
-    def mmx() -> int:
-        where = source.locate()
-        if not st.mmx_ready:
-            st.enter_mmx(index)
-        fn(dest, source.row(where))
-        st.sexp_pending |= bit
-        return nxt
-    return mmx
+    if isinstance(src, Reg) and src.reg.number != d:
+        return _mmx_step(st, index, bit, nxt, make(dest, st.rows[src.reg.number]))
+    if isinstance(src, Reg):  # the same register: the operations want distinct rows
+        copy, source = st.rows[SCRATCH2].u64, dest.u64
+        return _mmx_step(st, index, bit, nxt, make(dest, st.rows[SCRATCH2]),
+                         lambda: np.copyto(copy, source))
+    site = MemSite(src, src.size, False, ctx)
+    loaded = scratch.u64  # zero-extended from an m32 source
+    return _mmx_step(st, index, bit, nxt, make(dest, scratch),
+                     lambda: np.copyto(loaded, site.read(site.locate())))
 
 
 def _build_mmx_move(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:

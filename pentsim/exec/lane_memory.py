@@ -126,19 +126,3 @@ class LaneMemory:
         r, off = self._span(address, size, False)
         rows = r.rows()[:, off:off + size]
         return np.array(np.broadcast_to(rows, (self.lanes, size)))
-
-
-_BYTES = {n: np.arange(n) for n in _DTYPES}
-
-
-def load_bytes(r: LaneRegion, idx: np.ndarray, size: int) -> np.ndarray:
-    """An access at any byte offset: each slot's `size` bytes gathered as a row, then
-    viewed as one unsigned int per slot. `idx` is the byte index in r.buf."""
-    rows = r.buf[idx[:, None] + _BYTES[size]]
-    return rows.view(_DTYPES[size]).reshape(-1)
-
-
-def store_bytes(r: LaneRegion, idx: np.ndarray, size: int, value) -> None:
-    """Store each slot's `size` bytes at any byte index (load_bytes' inverse)."""
-    value = np.ascontiguousarray(np.broadcast_to(value, idx.shape), _DTYPES[size])
-    r.buf[idx[:, None] + _BYTES[size]] = value.view(np.uint8).reshape(len(idx), size)

@@ -9,12 +9,13 @@ in place. Every entry is tested against its `mmx_ops` function on random and edg
 values (tests/exec/test_lane_mmx.py), so the scalar functions stay the definition and
 these are checked to agree with them bit for bit.
 
-Conventions: `op(d, s)` writes its result into d (Intel order: `psubw mm0, mm1` is
+Conventions: `LANE_OPS[name](d, s)` binds the operation to two rows once, at decode, and
+returns a closure that writes the result into d (Intel order: `psubw mm0, mm1` binds
 `psubw(R[0], R[1])`). d and s are never the same row: the builder copies an aliased source
-to a scratch row first, so no operation has to think about overlap. Shifts are
-`shift(d, count)` where count is a Python int (an immediate) or a uint64 array, one count
-per lane (from a register or memory); as in `mmx_ops`, a count of at least the lane width
-gives 0 (logical) or the sign in every bit (arithmetic).
+to a scratch row first, so no operation has to think about overlap. `LANE_SHIFTS[name](d)`
+returns `shift(count)` where count is a Python int (an immediate) or a uint64 array, one
+count per lane (from a register or memory); as in `mmx_ops`, a count of at least the lane
+width gives 0 (logical) or the sign in every bit (arithmetic).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-LaneOp = Callable[["MmxRow", "MmxRow"], None]
+LaneOp = Callable[["MmxRow", "MmxRow"], Callable[[], None]]
 
 
 class MmxRow:
@@ -53,72 +54,97 @@ class MmxRow:
 # --- add and subtract ---------------------------------------------------------------------
 
 def _wrapping(ufunc, field: str) -> LaneOp:
-    def op(d: MmxRow, s: MmxRow) -> None:
-        a = getattr(d, field)
-        ufunc(a, getattr(s, field), out=a)
-    return op
+    def make(d: MmxRow, s: MmxRow) -> Callable[[], None]:
+        a, b = getattr(d, field), getattr(s, field)
+        return lambda: ufunc(a, b, out=a)
+    return make
 
 
 def _signed_saturating(ufunc, field: str, lo: int, hi: int) -> LaneOp:
     """In int32, then clamped: no int8/int16 sum or difference overflows int32."""
-    def op(d: MmxRow, s: MmxRow) -> None:
-        a = getattr(d, field)
-        wide = ufunc(a, getattr(s, field), dtype=np.int32)
-        np.clip(wide, lo, hi, out=wide)
-        np.copyto(a, wide, casting="unsafe")
-    return op
+    def make(d: MmxRow, s: MmxRow) -> Callable[[], None]:
+        a, b = getattr(d, field), getattr(s, field)
+
+        def op() -> None:
+            wide = ufunc(a, b, dtype=np.int32)
+            np.maximum(wide, lo, out=wide)
+            np.minimum(wide, hi, out=wide)
+            np.copyto(a, wide, casting="unsafe")
+        return op
+    return make
 
 
 def _unsigned_saturating_add(field: str) -> LaneOp:
     """d + min(s, ~d): ~d is how far d is from the lane maximum, so the sum never wraps."""
-    def op(d: MmxRow, s: MmxRow) -> None:
-        a = getattr(d, field)
-        room = np.bitwise_not(a)
-        np.minimum(room, getattr(s, field), out=room)
-        np.add(a, room, out=a)
-    return op
+    def make(d: MmxRow, s: MmxRow) -> Callable[[], None]:
+        a, b = getattr(d, field), getattr(s, field)
+
+        def op() -> None:
+            room = np.bitwise_not(a)
+            np.minimum(room, b, out=room)
+            np.add(a, room, out=a)
+        return op
+    return make
 
 
 def _unsigned_saturating_sub(field: str) -> LaneOp:
     """max(d, s) - s: d - s where d >= s, else 0."""
-    def op(d: MmxRow, s: MmxRow) -> None:
+    def make(d: MmxRow, s: MmxRow) -> Callable[[], None]:
         a, b = getattr(d, field), getattr(s, field)
-        np.maximum(a, b, out=a)
-        np.subtract(a, b, out=a)
-    return op
+
+        def op() -> None:
+            np.maximum(a, b, out=a)
+            np.subtract(a, b, out=a)
+        return op
+    return make
 
 
 # --- compares -------------------------------------------------------------------------------
 
 def _compare(ufunc, field: str) -> LaneOp:
     """All ones in each lane where the comparison holds: 0/1, then negated."""
-    def op(d: MmxRow, s: MmxRow) -> None:
-        a = getattr(d, field)
-        np.copyto(a, ufunc(a, getattr(s, field)))
-        np.negative(a, out=a)
-    return op
+    def make(d: MmxRow, s: MmxRow) -> Callable[[], None]:
+        a, b = getattr(d, field), getattr(s, field)
+
+        def op() -> None:
+            np.copyto(a, ufunc(a, b))
+            np.negative(a, out=a)
+        return op
+    return make
 
 
 # --- logic ----------------------------------------------------------------------------------
 
-def pandn(d: MmxRow, s: MmxRow) -> None:
-    np.bitwise_not(d.u64, out=d.u64)
-    np.bitwise_and(d.u64, s.u64, out=d.u64)
+def pandn(d: MmxRow, s: MmxRow) -> Callable[[], None]:
+    a, b = d.u64, s.u64
+
+    def op() -> None:
+        np.bitwise_not(a, out=a)
+        np.bitwise_and(a, b, out=a)
+    return op
 
 
 # --- multiplies -----------------------------------------------------------------------------
 
-def pmulhw(d: MmxRow, s: MmxRow) -> None:
-    wide = np.multiply(d.i16, s.i16, dtype=np.int32)
-    np.right_shift(wide, 16, out=wide)
-    np.copyto(d.i16, wide, casting="unsafe")
+def pmulhw(d: MmxRow, s: MmxRow) -> Callable[[], None]:
+    a, b = d.i16, s.i16
+
+    def op() -> None:
+        wide = np.multiply(a, b, dtype=np.int32)
+        np.right_shift(wide, 16, out=wide)
+        np.copyto(a, wide, casting="unsafe")
+    return op
 
 
-def pmaddwd(d: MmxRow, s: MmxRow) -> None:
+def pmaddwd(d: MmxRow, s: MmxRow) -> Callable[[], None]:
     """int32 products, adjacent pairs added in int32: 2 * (-0x8000)^2 wraps to 0x80000000,
     as on the CPU."""
-    wide = np.multiply(d.i16, s.i16, dtype=np.int32)
-    np.add(wide[0::2], wide[1::2], out=d.i32)
+    a, b, out = d.i16, s.i16, d.i32
+
+    def op() -> None:
+        wide = np.multiply(a, b, dtype=np.int32)
+        np.add(wide[0::2], wide[1::2], out=out)
+    return op
 
 
 # --- packs ----------------------------------------------------------------------------------
@@ -126,16 +152,20 @@ def pmaddwd(d: MmxRow, s: MmxRow) -> None:
 def _pack(field: str, lo: int, hi: int, out: str) -> LaneOp:
     """d's elements into the low half of the narrower `out` lanes, s's into the high half,
     each clamped to lo..hi (d's are read before the result overwrites them)."""
-    def op(d: MmxRow, s: MmxRow) -> None:
-        low = np.maximum(getattr(d, field), lo)
-        np.minimum(low, hi, out=low)
-        high = np.maximum(getattr(s, field), lo)
-        np.minimum(high, hi, out=high)
-        grid = getattr(d, out)
+    def make(d: MmxRow, s: MmxRow) -> Callable[[], None]:
+        a, b, grid = getattr(d, field), getattr(s, field), getattr(d, out)
         per = grid.shape[1] // 2
-        grid[:, :per] = low.reshape(-1, per)
-        grid[:, per:] = high.reshape(-1, per)
-    return op
+        low_half, high_half = grid[:, :per], grid[:, per:]
+
+        def op() -> None:
+            low = np.maximum(a, lo)
+            np.minimum(low, hi, out=low)
+            high = np.maximum(b, lo)
+            np.minimum(high, hi, out=high)
+            low_half[...] = low.reshape(-1, per)
+            high_half[...] = high.reshape(-1, per)
+        return op
+    return make
 
 
 # --- unpacks --------------------------------------------------------------------------------
@@ -143,16 +173,21 @@ def _pack(field: str, lo: int, hi: int, out: str) -> LaneOp:
 def _unpack(grid: str, half: slice) -> LaneOp:
     """Interleave one half of d's elements (first) with the same half of s's; `grid` is
     the (N, elements) view."""
-    def op(d: MmxRow, s: MmxRow) -> None:
-        a = getattr(d, grid)
-        a[:, 0::2] = a[:, half]  # numpy copies through a buffer when the two overlap
-        a[:, 1::2] = getattr(s, grid)[:, half]
-    return op
+    def make(d: MmxRow, s: MmxRow) -> Callable[[], None]:
+        a, b = getattr(d, grid), getattr(s, grid)
+        even, odd, mine, theirs = a[:, 0::2], a[:, 1::2], a[:, half], b[:, half]
+
+        def op() -> None:
+            even[...] = mine  # numpy copies through a buffer when the two overlap
+            odd[...] = theirs
+        return op
+    return make
 
 
 # --- shifts ---------------------------------------------------------------------------------
 
 _LANES = {16: (4, "u16", "i16"), 32: (2, "u32", "i32"), 64: (1, "u64", None)}
+Shift = Callable[[int | np.ndarray], None]
 
 
 def _counts(count: np.ndarray, per: int, width: int, dtype) -> np.ndarray:
@@ -169,37 +204,43 @@ def uniform(count: np.ndarray) -> int | None:
     return None if (count != first).any() else int(first)
 
 
-def _logical_shift(ufunc, width: int) -> Callable[[MmxRow, int | np.ndarray], None]:
+def _logical_shift(ufunc, width: int) -> Callable[[MmxRow], Shift]:
     per, field, _ = _LANES[width]
     dtype = np.dtype(f"u{width // 8}")
 
-    def op(d: MmxRow, count: int | np.ndarray) -> None:
+    def make(d: MmxRow) -> Shift:
         a = getattr(d, field)
-        if not isinstance(count, int):
-            count = uniform(count) or count
-        if isinstance(count, int):
-            if count >= width:
-                a[...] = 0
+
+        def op(count: int | np.ndarray) -> None:
+            if not isinstance(count, int):
+                count = uniform(count) or count
+            if isinstance(count, int):
+                if count >= width:
+                    a[...] = 0
+                else:
+                    ufunc(a, dtype.type(count), out=a)
             else:
-                ufunc(a, dtype.type(count), out=a)
-        else:
-            ufunc(a, _counts(count, per, width, dtype), out=a)
-    return op
+                ufunc(a, _counts(count, per, width, dtype), out=a)
+        return op
+    return make
 
 
-def _arithmetic_shift(width: int) -> Callable[[MmxRow, int | np.ndarray], None]:
+def _arithmetic_shift(width: int) -> Callable[[MmxRow], Shift]:
     per, _, field = _LANES[width]
     dtype = np.dtype(f"i{width // 8}")
 
-    def op(d: MmxRow, count: int | np.ndarray) -> None:
+    def make(d: MmxRow) -> Shift:
         a = getattr(d, field)
-        if not isinstance(count, int):
-            count = uniform(count) or count
-        if isinstance(count, int):
-            np.right_shift(a, dtype.type(min(count, width - 1)), out=a)
-        else:
-            np.right_shift(a, _counts(count, per, width - 1, dtype), out=a)
-    return op
+
+        def op(count: int | np.ndarray) -> None:
+            if not isinstance(count, int):
+                count = uniform(count) or count
+            if isinstance(count, int):
+                np.right_shift(a, dtype.type(min(count, width - 1)), out=a)
+            else:
+                np.right_shift(a, _counts(count, per, width - 1, dtype), out=a)
+        return op
+    return make
 
 
 def _bitwise(ufunc) -> LaneOp:
@@ -231,7 +272,7 @@ LANE_OPS: dict[str, LaneOp] = {
     "punpckldq": _unpack("d2u", slice(0, 1)), "punpckhdq": _unpack("d2u", slice(1, 2)),
 }
 
-LANE_SHIFTS: dict[str, Callable[[MmxRow, int | np.ndarray], None]] = {
+LANE_SHIFTS: dict[str, Callable[[MmxRow], Shift]] = {
     "psllw": _logical_shift(np.left_shift, 16), "pslld": _logical_shift(np.left_shift, 32),
     "psllq": _logical_shift(np.left_shift, 64),
     "psrlw": _logical_shift(np.right_shift, 16), "psrld": _logical_shift(np.right_shift, 32),

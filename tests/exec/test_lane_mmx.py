@@ -39,7 +39,7 @@ def test_lane_op_matches_scalar(name: str) -> None:
     a, b = _values(rng, CASES), _values(rng, CASES)
     b[: CASES // 4] = a[: CASES // 4]  # equal operands: compares, saturation at 0
     d, s = _rows(a), _rows(b)
-    LANE_OPS[name](d, s)
+    LANE_OPS[name](d, s)()
     scalar = getattr(mmx_ops, name)
     want = np.array([scalar(int(x), int(y)) for x, y in zip(a, b)], dtype=np.uint64)
     bad = np.flatnonzero(d.u64 != want)
@@ -56,13 +56,13 @@ def test_lane_shift_matches_scalar(name: str) -> None:
     scalar = getattr(mmx_ops, name)
     for count in [*range(0, 66), 127, 255]:
         d = _rows(a)
-        LANE_SHIFTS[name](d, count)
+        LANE_SHIFTS[name](d)(count)
         want = np.array([scalar(int(x), count) for x in a], dtype=np.uint64)
         assert np.array_equal(d.u64, want), f"{name} by immediate {count}"
     counts = rng.integers(0, 70, len(a)).astype(np.uint64)
     counts[:50] = rng.integers(0, 1 << 64, 50, dtype=np.uint64, endpoint=False)  # huge
     d = _rows(a)
-    LANE_SHIFTS[name](d, counts)
+    LANE_SHIFTS[name](d)(counts)
     want = np.array([scalar(int(x), int(c)) for x, c in zip(a, counts)], dtype=np.uint64)
     assert np.array_equal(d.u64, want), f"{name} by per-lane counts"
 
