@@ -15,17 +15,19 @@ from collections.abc import Sequence
 
 from pentsim.charts import simulator as chart_commands
 from pentsim.charts.methods import add_methods_parser
-from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.exec.run import Run, run
 from pentsim.expect import check, expectation_path
+from pentsim.inputs import add_input_arguments, parse_inputs
 from pentsim.isa import f80, registers
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
 from pentsim.render import command as render_command
+from pentsim.report import diff_command
 from pentsim.report.data import summaries
 from pentsim.report.schema import report_json
 from pentsim.report.text import summary_text, table_text, timeline_text
+from pentsim.schedule import command as schedule_command
 from pentsim.timing import MODELS, RULES, Options, time_call
 
 EXIT_USER_ERROR = 2
@@ -51,30 +53,9 @@ def _parse(args: argparse.Namespace) -> int:
     return 0
 
 
-def _number(text: str) -> int:
-    """An integer as a user types it: 42, -1, 0x2A, 2Ah (MASM), 0b101."""
-    t = text.strip().replace("_", "")
-    try:
-        if t.lower().endswith("h") and t[:1].isdigit():
-            return int(t[:-1], 16)
-        return int(t, 0)
-    except ValueError:
-        raise PentsimError(f"{text!r} is not a number (write 42, -1, 0x2A or 2Ah)") from None
-
-
-def _assignments(items: list[str], what: str) -> dict[str, str]:
-    out = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            raise PentsimError(f"--{what} wants NAME=VALUE, got {item!r}")
-        out[name.strip()] = value.strip()
-    return out
-
-
 def _run(args: argparse.Namespace) -> int:
     program = assemble(args.file)
-    regs, memory, call_args = _inputs(args)
+    regs, memory, call_args = parse_inputs(args)
     result = run(program, args.entry, regs=regs, memory=memory, args=call_args,
                  max_steps=args.max_steps)
     for warning in result.warnings:
@@ -136,17 +117,6 @@ def _run_text(result: Run) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _inputs(args: argparse.Namespace) -> tuple[dict, dict, list[int]]:
-    regs = {k: _number(v) for k, v in _assignments(args.set, "set").items()}
-    memory = {}
-    for name, value in _assignments(args.mem, "mem").items():
-        try:
-            memory[name] = bytes.fromhex(value)
-        except ValueError:
-            raise PentsimError(f"--mem {name}=… wants hex bytes such as '00 00 20 40'") from None
-    return regs, memory, [_number(a) for a in args.arg]
-
-
 def _list_rules() -> int:
     width = max(len(name) for name in RULES)
     for rule in RULES.values():
@@ -161,7 +131,7 @@ def _report(args: argparse.Namespace) -> int:
     if not args.file:
         raise PentsimError("pentsim report needs a FILE (or --list-rules)")
     program = assemble(args.file)
-    regs, memory, call_args = _inputs(args)
+    regs, memory, call_args = parse_inputs(args)
     options = Options(cpu=args.cpu, disabled=frozenset(args.no))
     timeline, result = time_call(program, args.entry, args.model, options, args.warm, regs,
                                  memory, call_args, args.max_steps)
@@ -214,25 +184,13 @@ def build_parser() -> argparse.ArgumentParser:
                        help="print normalised MASM source that assembles to the same bytes")
     p.set_defaults(handler=_parse)
 
-    def add_inputs(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--entry", metavar="NAME", help="procedure or label to call (default: "
-                       "END's entry, else the first PROC)")
-        p.add_argument("--set", action="append", default=[], metavar="REG=VALUE",
-                       help="set a register first (eax=5, mm0=0x00ff00ff); repeatable")
-        p.add_argument("--mem", action="append", default=[], metavar="SYMBOL=HEX",
-                       help="write bytes at a data symbol first (x='00 00 20 40'); repeatable")
-        p.add_argument("--arg", action="append", default=[], metavar="VALUE",
-                       help="push a 32-bit argument for a cdecl entry (first is [esp+4])")
-        p.add_argument("--max-steps", type=int, default=DEFAULT_MAX_STEPS, metavar="N",
-                       help=f"stop after N instructions (default {DEFAULT_MAX_STEPS:,})")
-
     r = commands.add_parser(
         "run", help="run a listing and print the final registers and memory",
         description="Run one procedure of a listing from a fresh machine (GPRs 0, ESP at "
                     "the top of a 64 KiB stack, FPU after FNINIT) until it returns, then "
                     "print every register (changed ones marked) and every data symbol.")
     r.add_argument("file", metavar="FILE", help="MASM listing to run")
-    add_inputs(r)
+    add_input_arguments(r)
     r.add_argument("--json", action="store_true", help="print the final state as JSON")
     r.set_defaults(handler=_run)
 
@@ -245,7 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "every failure to pair, and optionally the U/V timeline. By default the "
                     "call is a first call: cold caches, empty BTB.")
     c.add_argument("file", metavar="FILE", nargs="?", help="MASM listing to run and time")
-    add_inputs(c)
+    add_input_arguments(c)
     c.add_argument("--json", action="store_true", help="print the pentsim.report/1 JSON")
     c.add_argument("--warm", action="store_true",
                    help="call the entry once first and report the second call")
@@ -273,6 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
     k.set_defaults(handler=_check)
 
     render_command.add_parser(commands)
+    schedule_command.add_parser(commands)
+    diff_command.add_parser(commands)
     chart_commands.add_parser(commands, add_methods_parser)
     return parser
 

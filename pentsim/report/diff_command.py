@@ -1,0 +1,40 @@
+"""`pentsim diff A.asm B.asm`: two listings' cycle reports side by side (`report/diff.py`)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from pentsim.inputs import add_input_arguments, workload_from_args
+from pentsim.report.diff import diff_json, diff_listings, diff_text
+from pentsim.timing import MODELS, Options
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register `diff` on the `pentsim` command's subparsers."""
+    p = subparsers.add_parser(
+        "diff", help="compare two listings' cycle reports: clocks, pairing, stalls, pairs",
+        description="Run two listings with the same entry and inputs, time both, and show "
+                    "their reports side by side: per region the clocks, instructions, "
+                    "pairing and CPI of each, the stall clocks by reason, and the pairs one "
+                    "made and the other did not, each with the reason the other gave. "
+                    "Instructions are matched by the '; moved from line N' marks that "
+                    "pentsim schedule writes, then by file, line and text, then by text.")
+    p.add_argument("a", metavar="A.asm", help="the reference listing")
+    p.add_argument("b", metavar="B.asm", help="the listing to compare with it")
+    add_input_arguments(p)
+    p.add_argument("--warm", action="store_true", help="compare second calls")
+    p.add_argument("--cpu", choices=("p55c", "p54c"), default="p55c",
+                   help="P55C (default) or P54C")
+    p.add_argument("--model", choices=sorted(MODELS), default="full",
+                   help="timing model (default full)")
+    p.add_argument("--json", action="store_true", help="print the pentsim.diff/1 JSON")
+    p.set_defaults(handler=run)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    diff = diff_listings(args.a, args.b, workload_from_args(args), Options(cpu=args.cpu),
+                         args.warm, args.model)
+    print(json.dumps(diff_json(diff), indent=2) if args.json else diff_text(diff))
+    return 0
