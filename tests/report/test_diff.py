@@ -1,0 +1,83 @@
+"""`pentsim diff` and `report/diff.py`: a listing beside its scheduled version."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from pentsim.cli import main
+from pentsim.masm import assemble
+from pentsim.masm.errors import PentsimError
+from pentsim.report.diff import align, diff_listings
+from pentsim.schedule.rewrite import write_tree
+from pentsim.schedule.scheduler import Settings, schedule_listing
+from pentsim.timing import Options
+from pentsim.workload import Workload
+
+ROOT = Path(__file__).resolve().parents[2]
+ZBUF = ROOT / "asm/article/zbuf_part2.asm"
+
+
+@pytest.fixture(scope="module")
+def scheduled(tmp_path_factory) -> Path:
+    """zbuf_part2 with section #2 scheduled and renamed, written as a runnable copy."""
+    s = schedule_listing(ZBUF, Workload(), Settings(warm=True, region="zbuf_section2",
+                                                    rename=True))
+    return write_tree(s.program, s.texts, tmp_path_factory.mktemp("sched"))
+
+
+def test_alignment_follows_the_marks(scheduled):
+    a, b = assemble(ZBUF), assemble(scheduled)
+    matches = align(a, b)
+    assert not [m for m in matches if m.a is None or m.b is None]
+    assert {m.how for m in matches} >= {"moved", "renamed", "same line"}
+    for m in matches:  # every instruction is matched with itself (same mnemonic, file)
+        x, y = a.instructions[m.a], b.instructions[m.b]
+        assert x.mnemonic == y.mnemonic and Path(x.loc.path).name == Path(y.loc.path).name
+
+
+def test_diff_of_a_listing_and_its_schedule(scheduled):
+    d = diff_listings(str(ZBUF), str(scheduled), Workload(), Options(), warm=True)
+    whole, region = d.regions
+    assert region.name == "zbuf_section2" and region.a.clocks == 116  # expect.toml
+    assert region.b.clocks < region.a.clocks and region.b.paired > region.a.paired
+    assert region.a.instructions == region.b.instructions == 108
+    assert region.gained and all(c.count_b == 4 and c.why.startswith(("in A", "A does"))
+                                 for c in region.gained)
+    gained = len(region.gained) - len(region.lost)
+    assert 2 * gained * 4 == region.b.paired - region.a.paired  # 4 executions, 2 per pair
+    stalls = dict((r, (x, y)) for r, x, y in region.stalls)
+    assert stalls["store data not ready"][1] < stalls["store data not ready"][0]
+
+
+def test_a_listing_against_itself_changes_nothing():
+    d = diff_listings(str(ZBUF), str(ZBUF), Workload(), Options())
+    for r in d.regions:
+        assert r.a.clocks == r.b.clocks and not r.gained and not r.lost
+    assert {m.how for m in d.matches} == {"same line"}
+
+
+def test_text_and_json(scheduled, capsys):
+    assert main(["diff", str(ZBUF), str(scheduled), "--warm"]) == 0
+    out = capsys.readouterr().out
+    assert "pairs gained" in out and "== zbuf_section2" in out and "116" in out
+    assert main(["diff", str(ZBUF), str(scheduled), "--warm", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["schema"] == "pentsim.diff/1" and doc["regions"][1]["a"]["clocks"] == 116
+
+
+def test_different_default_entries_are_a_clear_error(tmp_path, capsys):
+    other = tmp_path / "other.asm"
+    other.write_text(".586\n.MODEL FLAT\n.CODE\ng PROC\n    ret\ng ENDP\nEND\n")
+    assert main(["diff", str(ZBUF), str(other)]) == 2
+    err = capsys.readouterr().err
+    assert "different entries" in err and "--entry" in err
+
+
+def test_a_missing_entry_names_the_file(tmp_path):
+    other = tmp_path / "other.asm"
+    other.write_text(".586\n.MODEL FLAT\n.CODE\ng PROC\n    ret\ng ENDP\nEND\n")
+    with pytest.raises(PentsimError, match="other.asm: unknown entry zbuf_part2"):
+        diff_listings(str(ZBUF), str(other), Workload(entry="zbuf_part2"), Options())
