@@ -124,13 +124,19 @@ def report_text(s: Schedule, settings: Settings) -> str:
                    + (f", renamed {renames}" if renames else "")
                    + f"; alone {c.estimate[0]} -> {c.estimate[1]} clocks per execution")
     if not s.changes:
-        out.append(f"no better order found ({s.searched} blocks searched)")
+        out.append(f"no order makes the whole run faster ({_count(s.searched, 'block')} "
+                   "searched)")
     if s.not_run:
-        out.append(f"{s.not_run} blocks did not run with these inputs and were left as written")
+        out.append(f"{_count(s.not_run, 'block')} did not run with these inputs and "
+                   f"{'was' if s.not_run == 1 else 'were'} left as written")
     out += s.notes
     if s.verdict is not None:
         out.append(f"check: {s.verdict.summary()}")
     return "\n".join(out)
+
+
+def _count(n: int, word: str) -> str:
+    return f"{n} {word}" + ("" if n == 1 else "s")
 
 
 def blocks_text(s: Schedule) -> str:

@@ -9,7 +9,8 @@ The steps, each in its own module:
    that block (`beam`, `timer`); with `rename`, also try giving a value a free register
    to break a false dependence (`rename`) and keep it if the block gets faster;
 4. keep a block's new order only if the whole run, re-run and timed in full, gets faster
-   (the blocks that promise most are tried first, each on top of those kept);
+   (the block's best few orders are tried in turn; the blocks that promise most go
+   first, each on top of those kept);
 5. write the new text (`rewrite`), re-assemble it, check it is exactly the program that
    was timed, and run both on random inputs (`verify`): a schedule that ends in another
    state is refused with the reason, never returned.
@@ -45,6 +46,7 @@ from pentsim.timing.timeline import Timeline
 from pentsim.workload import Workload
 
 RENAME_TRIES = 2  # free registers tried per web
+CANDIDATES = 3  # orders per block tried on the whole run, best estimate first
 
 
 class ScheduleRefused(PentsimError):
@@ -82,9 +84,6 @@ class Schedule:
     not_run: int  # blocks that could move but did not execute
     notes: list[str] = field(default_factory=list)
 
-    def objective(self, timeline: Timeline, region: str | None) -> tuple[int, int]:
-        return _objective(timeline, region)
-
 
 def _objective(timeline: Timeline, region: str | None) -> tuple[int, int]:
     whole = summarize(timeline).clocks
@@ -115,7 +114,7 @@ def schedule_listing(path: str | Path, workload: Workload | None = None,
                    call.trace.steps, settings)
     groups = [g for g in group_instances(find_blocks(program)).values() if _wanted(g[0], ctx)]
     ran = [g for g in groups if any(b.start in ctx.first_run for b in g)]
-    found = [c for c in (_search(g, ctx) for g in ran) if c is not None]
+    found = [c for c in (_search(g, ctx) for g in ran) if c]
     changes, notes = _accept(found, program, before, workload, settings)
     if not changes:
         return Schedule(program, program, {}, [], before, before, None, len(ran),
@@ -151,11 +150,15 @@ def _first_runs(steps: list) -> dict[int, int]:
     return first
 
 
-def _search(group: list[Block], ctx: _Context) -> BlockChange | None:
-    """The best order (and renames) the beam finds for one block, if better than as written."""
+def _search(group: list[Block], ctx: _Context) -> list[BlockChange]:
+    """The best orders (and renames) the beam finds for one block that are better than as
+    written, best first."""
     timed = next(b for b in group if b.start in ctx.first_run)
     k0 = ctx.first_run[timed.start]
-    trace_acc: list[Accesses] = [ctx.trace_steps[k0 + p][1] for p in range(timed.size)]
+    steps = ctx.trace_steps[k0:k0 + timed.size]
+    if [s[0] for s in steps] != list(range(timed.start, timed.end)):
+        return []  # not run straight through (it cannot be, but then there is no timing)
+    trace_acc: list[Accesses] = [s[1] for s in steps]
     live_out = 0
     for b in group:
         live_out |= ctx.after[b.end - 1]
@@ -166,10 +169,8 @@ def _search(group: list[Block], ctx: _Context) -> BlockChange | None:
     renames: list[Rename] = []
     if ctx.settings.rename:
         best, renames = _rename(best, trace_acc, live_out, group, ctx)
-    if best.clocks >= base:
-        return None
-    return BlockChange(tuple(group), best.order, tuple(renames), tuple(best.instrs),
-                       (base, best.clocks))
+    return [BlockChange(tuple(group), order, tuple(renames), tuple(best.instrs), (base, clocks))
+            for order, clocks in best.ranked[:CANDIDATES] if clocks < base]
 
 
 @dataclass
@@ -178,16 +179,19 @@ class _Best:
     accesses: list[Access]
     graph: DepGraph
     timer: BlockTimer
-    order: tuple[int, ...]
-    clocks: int
+    ranked: list[tuple[tuple[int, ...], int]]  # orders and their clocks, best first
+
+    @property
+    def clocks(self) -> int:
+        return self.ranked[0][1]
 
     @classmethod
     def of(cls, instrs: list[Instr], acc: list[Access], trace_acc: Sequence[Accesses],
            live_out: int, terminated: bool, settings: Settings) -> _Best:
         graph = build(acc, names(live_out), terminated)
         timer = BlockTimer(instrs, trace_acc, settings.options, settings.model)
-        order = beam_search(graph, timer.clocks, settings.width)[0]
-        return cls(instrs, acc, graph, timer, order, timer.clocks(order))
+        ranked = [(o, timer.clocks(o)) for o in beam_search(graph, timer.clocks, settings.width)]
+        return cls(instrs, acc, graph, timer, ranked)
 
 
 def _rename(best: _Best, trace_acc: Sequence[Accesses], live_out: int, group: list[Block],
@@ -219,30 +223,33 @@ def _rename(best: _Best, trace_acc: Sequence[Accesses], live_out: int, group: li
     return best, done
 
 
-def _accept(found: list[BlockChange], program: Program, before: Timeline, workload: Workload,
-            settings: Settings) -> tuple[list[BlockChange], list[str]]:
-    """The changes that make the whole run faster, tried best promise first."""
+def _accept(found: list[list[BlockChange]], program: Program, before: Timeline,
+            workload: Workload, settings: Settings) -> tuple[list[BlockChange], list[str]]:
+    """Per block, the first candidate that makes the whole run faster; the blocks that
+    promise most are tried first, each on top of those kept."""
     kept: list[BlockChange] = []
     notes: list[str] = []
     best = _objective(before, settings.region)
-    for change in sorted(found, key=lambda c: c.estimate[1] - c.estimate[0]):
-        variant = rewrite.apply(program, [*kept, change])
-        where = f"{Path(change.block.path).name}:{change.block.lines[0]}"
-        try:
-            timeline, _ = workload.time(variant, settings.options, settings.warm,
-                                        settings.model)
-        except ExecFault as e:
-            notes.append(f"block at {where}: the reordered code faults ({e.message}); "
-                         "left as written")
-            continue
-        score = _objective(timeline, settings.region)
-        if score < best:
-            kept.append(change)
-            best = score
+    for candidates in sorted(found, key=lambda cs: cs[0].estimate[1] - cs[0].estimate[0]):
+        where = f"{Path(candidates[0].block.path).name}:{candidates[0].block.lines[0]}"
+        for change in candidates:
+            variant = rewrite.apply(program, [*kept, change])
+            try:
+                timeline, _ = workload.time(variant, settings.options, settings.warm,
+                                            settings.model)
+            except ExecFault as e:
+                notes.append(f"block at {where}: a reordering faults ({e.message}); "
+                             "left as written")
+                break
+            score = _objective(timeline, settings.region)
+            if score < best:
+                kept.append(change)
+                best = score
+                break
         else:
-            notes.append(f"block at {where}: faster alone ({change.estimate[0]} -> "
-                         f"{change.estimate[1]} clocks) but not in the whole run; left as "
-                         "written")
+            first = candidates[0].estimate
+            notes.append(f"block at {where}: faster alone ({first[0]} -> {first[1]} clocks) "
+                         "but not in the whole run; left as written")
     return kept, notes
 
 
