@@ -239,11 +239,11 @@ def diff_text(diff: ListingDiff) -> str:
                                                      for reason, x, y in r.stalls))
         else:
             out.append("stall clocks   none in either")
-        for title, changes, sign in (("pairs gained", r.gained, "+"),
-                                     ("pairs lost", r.lost, "-")):
+        for title, lines, changes, sign in (("pairs gained", "B", r.gained, "+"),
+                                            ("pairs lost", "A", r.lost, "-")):
             if not changes:
                 continue
-            out.append(f"{title} ({len(changes)}):")
+            out.append(f"{title} ({len(changes)}, {lines}'s lines):")
             for c in changes:
                 times = c.count_b if sign == "+" else c.count_a
                 out.append(f"  {sign} {c.u}  +  {c.v}  (x{times})")
