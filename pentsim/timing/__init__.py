@@ -9,7 +9,7 @@ from pentsim.masm.program import Program
 from pentsim.timing.options import RULES, Options, Rule
 from pentsim.timing.p55c import P55CModel
 from pentsim.timing.simple import CountModel, PairingModel
-from pentsim.timing.timeline import Issue, Stall, Timeline
+from pentsim.timing.timeline import STALL_RULES, Issue, Stall, Timeline
 
 MODELS = {"full": P55CModel, "pairing": PairingModel, "count": CountModel}
 
@@ -43,5 +43,5 @@ def time_call(program: Program, entry: str | None = None, model: str = "full",
     return timer.run(result.trace), result
 
 
-__all__ = ["MODELS", "RULES", "CountModel", "Issue", "Options", "P55CModel", "PairingModel",
+__all__ = ["MODELS", "RULES", "STALL_RULES", "CountModel", "Issue", "Options", "P55CModel", "PairingModel",
            "Rule", "Stall", "Timeline", "make_model", "time_call", "time_trace"]

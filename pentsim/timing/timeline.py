@@ -14,6 +14,27 @@ from dataclasses import dataclass, field
 from pentsim.masm.program import Instr
 
 
+# The rules (`pentsim.timing.options.RULES`) that can cause a stall with each reason code,
+# so that a report can name and cite the rule behind a stall. Most codes have one rule; a
+# decode stall names the rule that was last to delay the decoder, and "latency" is either an
+# MMX multiply's or an x87 result's.
+STALL_RULES: dict[str, tuple[str, ...]] = {
+    "mispredict": ("branch.predict",),
+    "I-cache miss": ("cache.code",),
+    "prefix decode": ("decode.prefix", "decode.fifo"),
+    "decode": ("decode.long", "decode.fifo"),
+    "latency": ("mmx.multiply_latency", "x87.latency"),
+    "store data not ready": ("store.early",),
+    "FPU busy": ("x87.latency",),
+    "transition": ("transition.mmx_fp",),
+    "AGI": ("agi",),
+    "misaligned": ("misaligned",),
+    "D-cache miss": ("cache.data",),
+    "write buffers full": ("write_buffers",),
+    "bank conflict": ("imperfect.bank",),
+}
+
+
 @dataclass(frozen=True, slots=True)
 class Stall:
     reason: str  # a code, e.g. "AGI", "latency", "D-cache miss"
