@@ -10,7 +10,7 @@ the compiled closures.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -103,6 +103,17 @@ def _raw(data) -> bytes:
         raise PentsimError(f"write wants bytes or a numpy value, not the int {data}",
                            "write (5).to_bytes(4, 'little') or np.uint32(5)")
     return bytes(data)
+
+
+def _observed(op: Callable[[], int], observe: Callable[[Machine], None],
+              machine: Machine) -> Callable[[], int]:
+    """`op`, then `observe(machine)`, also when `op` ends the call (Halt) or faults."""
+    def run() -> int:
+        try:
+            return op()
+        finally:
+            observe(machine)
+    return run
 
 
 def _kind(instr: Instr) -> str:
@@ -254,8 +265,14 @@ class Machine:
 
     def call(self, entry: str | None = None, args: Sequence[int] = (),
              regs: Mapping[str, int] | None = None,
-             max_steps: int = DEFAULT_MAX_STEPS) -> CallResult:
-        """Call `entry` like a cdecl function and run until it returns."""
+             max_steps: int = DEFAULT_MAX_STEPS,
+             observe: Callable[[Machine], None] | None = None) -> CallResult:
+        """Call `entry` like a cdecl function and run until it returns.
+
+        `observe`, if given, is called with the machine once when the call starts (arguments
+        and return address pushed) and again after every instruction, the RET that ends the
+        call included; the step mode of the HTML report records registers with it. Without
+        it the run loop is untouched."""
         pc = self.entry_index(entry)
         st = self.state
         for name, value in (regs or {}).items():
@@ -270,6 +287,10 @@ class Machine:
         if isinstance(self.memory, TracingMemory):
             self.memory.log.clear()
         warned = len(st.warnings)
+        compiled = self.ops
+        if observe is not None:
+            observe(self)
+            self.ops = [_observed(op, observe, self) for op in compiled]
         try:
             if self.tracing:
                 steps, trace = self._run_traced(pc, max_steps)
@@ -277,6 +298,8 @@ class Machine:
                 steps, trace = self._run(pc, max_steps), None
         except ExecFault as e:
             raise self._locate(e) from None
+        finally:
+            self.ops = compiled
         return CallResult(steps, trace, st.warnings[warned:])
 
     def _run(self, pc: int, limit: int) -> int:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 from pentsim.exec.machine import DEFAULT_MAX_STEPS, CallResult, Machine, Trace
 from pentsim.masm.program import Program
@@ -27,21 +27,22 @@ def time_call(program: Program, entry: str | None = None, model: str = "full",
               options: Options | None = None, warm: bool = False,
               regs: Mapping[str, int] | None = None,
               memory: Mapping[str | int, bytes] | None = None, args: Sequence[int] = (),
-              max_steps: int = DEFAULT_MAX_STEPS) -> tuple[Timeline, CallResult]:
+              max_steps: int = DEFAULT_MAX_STEPS,
+              observe: Callable[[Machine], None] | None = None) -> tuple[Timeline, CallResult]:
     """Run `entry` with a Trace and time it: a first call (cold caches, empty BTB), or with
-    `warm` the second of two calls on the same machine, the first warming the model."""
+    `warm` the second of two calls on the same machine, the first warming the model.
+    `observe` watches the call that is timed (`Machine.call`)."""
     machine = Machine(program, trace=True)
     for where, data in (memory or {}).items():
         machine.write(where, data)
     for name, value in (regs or {}).items():
         machine.set_register(name, value)
     timer = make_model(model, program, options)
-    result = machine.call(entry, args=args, max_steps=max_steps)
     if warm:
-        timer.run(result.trace)
-        result = machine.call(entry, args=args, max_steps=max_steps)
+        timer.run(machine.call(entry, args=args, max_steps=max_steps).trace)
+    result = machine.call(entry, args=args, max_steps=max_steps, observe=observe)
     return timer.run(result.trace), result
 
 
-__all__ = ["MODELS", "RULES", "STALL_RULES", "CountModel", "Issue", "Options", "P55CModel", "PairingModel",
-           "Rule", "Stall", "Timeline", "make_model", "time_call", "time_trace"]
+__all__ = ["MODELS", "RULES", "STALL_RULES", "CountModel", "Issue", "Options", "P55CModel",
+           "PairingModel", "Rule", "Stall", "Timeline", "make_model", "time_call", "time_trace"]

@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 
 from pentsim.masm.program import Instr
 
-
 # The rules (`pentsim.timing.options.RULES`) that can cause a stall with each reason code,
 # so that a report can name and cite the rule behind a stall. Most codes have one rule; a
 # decode stall names the rule that was last to delay the decoder, and "latency" is either an

@@ -9,7 +9,7 @@ the physical x87 registers, since unicorn 2.1 does not implement UC_X86_REG_MM0.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from pentsim.exec.compile import RETURN_SENTINEL
@@ -29,7 +29,10 @@ class UnicornResult:
 
 
 def run_unicorn(program: Program, entry: str, regs: Mapping[str, int],
-                memory: Mapping[str, bytes], args: Sequence[int] = ()) -> UnicornResult:
+                memory: Mapping[str, bytes], args: Sequence[int] = (),
+                before_each: Callable | None = None) -> UnicornResult:
+    """Run `entry` under unicorn; `before_each(mu, address)` is called before every
+    instruction of the program (not of the FNINIT stub)."""
     import unicorn as uc
     from keystone import KS_ARCH_X86, KS_MODE_32, Ks
     from unicorn import x86_const as X
@@ -60,6 +63,11 @@ def run_unicorn(program: Program, entry: str, regs: Mapping[str, int],
     ids = [getattr(X, f"UC_X86_REG_{n.upper()}") for n in GPR32]
     for name, reg_id in zip(GPR32, ids):
         mu.reg_write(reg_id, regs.get(name, 0) if name != "esp" else esp)
+    if before_each is not None:
+        def hook(mu, address, size, user_data):
+            if not STUB <= address < STUB + 0x1000:
+                before_each(mu, address)
+        mu.hook_add(uc.UC_HOOK_CODE, hook)
     mu.emu_start(STUB, RETURN_SENTINEL, count=10_000_000)
     fp = [mu.reg_read(getattr(X, f"UC_X86_REG_FP{i}"))[0] for i in range(8)]
     return UnicornResult(
