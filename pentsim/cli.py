@@ -23,10 +23,8 @@ from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
 from pentsim.render import command as render_command
-from pentsim.report.data import summaries
-from pentsim.report.schema import report_json
-from pentsim.report.text import summary_text, table_text, timeline_text
-from pentsim.timing import MODELS, RULES, Options, time_call
+from pentsim.report.report import timed_report
+from pentsim.timing import MODELS, RULES, Options
 
 EXIT_USER_ERROR = 2
 
@@ -163,22 +161,18 @@ def _report(args: argparse.Namespace) -> int:
     program = assemble(args.file)
     regs, memory, call_args = _inputs(args)
     options = Options(cpu=args.cpu, disabled=frozenset(args.no))
-    timeline, result = time_call(program, args.entry, args.model, options, args.warm, regs,
-                                 memory, call_args, args.max_steps)
-    for warning in result.warnings:
+    report = timed_report(program, args.entry, args.model, options, args.warm, regs, memory,
+                          call_args, args.max_steps, steps=bool(args.html))
+    for warning in report.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    if args.json:
-        print(json.dumps(report_json(timeline, args.warm), indent=2))
+    if args.html:
+        size = len(report.save(args.html).read_bytes())
+        print(f"wrote {args.html} ({size / 1024:.0f} KB): open it in a browser")
         return 0
-    heading = f"{program.path}: {args.cpu.upper()} {args.model} model, " + \
-        ("warm (second call)" if args.warm else "cold (first call)") + \
-        (f", without {', '.join(args.no)}" if args.no else "")
-    parts = [heading]
-    for s in summaries(timeline):
-        parts += ["", summary_text(s), "", table_text(s)]
-    if args.timeline:
-        parts += ["", "U/V timeline:", timeline_text(timeline, args.timeline_limit)]
-    print("\n".join(parts))
+    if args.json:
+        print(json.dumps(report.json(), indent=2))
+        return 0
+    print(report.text(args.timeline_limit if args.timeline else None))
     return 0
 
 
@@ -256,6 +250,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "count (one clock per instruction)")
     c.add_argument("--no", action="append", default=[], metavar="RULE",
                    help="switch a rule off (ablation); repeatable; see --list-rules")
+    c.add_argument("--html", metavar="OUT.html", help="write the interactive page instead: "
+                   "source, table, U/V timeline with stall reasons, step mode")
     c.add_argument("--timeline", action="store_true", help="also print the U/V timeline")
     c.add_argument("--timeline-limit", type=int, default=200, metavar="N",
                    help="issue slots the timeline shows (default 200)")

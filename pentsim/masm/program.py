@@ -191,6 +191,13 @@ class Program:
 
         return run(self, entry, **options)
 
+    def report(self, entry: str | None = None, **options):
+        """Time one call and keep its report (text, JSON, HTML; shown inline in Jupyter);
+        see `pentsim.report.report.timed_report` for the options."""
+        from pentsim.report.report import timed_report  # the front end does not time code
+
+        return timed_report(self, entry, **options)
+
     def at(self, address: int) -> Instr | None:
         """The instruction that starts at `address`, if any."""
         return self._by_address().get(address)

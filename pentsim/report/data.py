@@ -56,7 +56,7 @@ class Summary:
         return 100.0 * self.paired / self.instructions if self.instructions else 0.0
 
 
-def _executions(issues: list[Issue], name: str | None) -> list[tuple[int, int]]:
+def executions(issues: list[Issue], name: str | None) -> list[tuple[int, int]]:
     """[start, end) index ranges of consecutive issues inside region `name` (None: all)."""
     if name is None:
         return [(0, len(issues))] if issues else []
@@ -73,10 +73,13 @@ def _executions(issues: list[Issue], name: str | None) -> list[tuple[int, int]]:
     return spans
 
 
-def summarize(timeline: Timeline, name: str | None = None) -> Summary:
-    """The summary of region `name` (or of the whole run), over all its executions."""
+def summarize(timeline: Timeline, name: str | None = None,
+              spans: list[tuple[int, int]] | None = None) -> Summary:
+    """The summary of region `name` (or of the whole run), over all its executions, or over
+    the given `spans` of them (`executions()`: one loop iteration, say)."""
     issues = timeline.issues
-    spans = _executions(issues, name)
+    if spans is None:
+        spans = executions(issues, name)
     rows: dict[int, Row] = {}
     instructions = paired = clocks = slots2 = slots1 = 0
     stalls: Counter = Counter()

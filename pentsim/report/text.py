@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pentsim.report.data import Summary
+from pentsim.report.data import Summary, summaries
 from pentsim.timing.timeline import Timeline
 
 
@@ -64,3 +64,18 @@ def timeline_text(timeline: Timeline, limit: int = 200) -> str:
         out.append(f"... {len(issues) - i} more instructions (use --timeline-limit)")
     out.append(f"{timeline.end:>6}  (end)")
     return "\n".join(out)
+
+
+def report_text(path: str, timeline: Timeline, warm: bool, disabled: list[str],
+                timeline_limit: int | None = None) -> str:
+    """The whole text report: a heading that says how the run was timed, then the summary
+    and table of the whole run and of each region, and the U/V timeline if asked for."""
+    heading = f"{path}: {timeline.cpu.upper()} {timeline.model} model, " + \
+        ("warm (second call)" if warm else "cold (first call)") + \
+        (f", without {', '.join(disabled)}" if disabled else "")
+    parts = [heading]
+    for s in summaries(timeline):
+        parts += ["", summary_text(s), "", table_text(s)]
+    if timeline_limit is not None:
+        parts += ["", "U/V timeline:", timeline_text(timeline, timeline_limit)]
+    return "\n".join(parts)
