@@ -317,6 +317,11 @@
         el.classList.toggle("sel", ids.includes(selInstr));
         el.classList.toggle("dep", ids.some((i) => depInstr.has(i)));
       }
+      if (!transient && shown >= 0) {
+        for (const el of document.querySelectorAll("#regions tr.sel, #source .line.sel")) {
+          if (el.closest("details").open) el.scrollIntoView({ block: "nearest" });
+        }
+      }
       if (!transient) {
         $("details").innerHTML = shown >= 0 ? issueHtml(R, shown, true) :
           `<p class="hint">Before the first instruction. Step forward, or click a box.</p>`;
