@@ -9,20 +9,11 @@ Playwright downloads: it is launched by `executable_path`. Without it (or withou
 from __future__ import annotations
 
 import os
-import shutil
 from pathlib import Path
 
 import pytest
 
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
-
-
-def _chromium() -> str | None:
-    for name in (os.environ.get("PENTSIM_CHROMIUM"), "chromium", "chromium-browser"):
-        if name and shutil.which(name):
-            return shutil.which(name)
-    return None
+from tests.browser.chromium import browser_context, chromium_path
 
 
 def _missing(why: str):
@@ -32,21 +23,17 @@ def _missing(why: str):
 
 
 @pytest.fixture(scope="session")
-def browser(tmp_path_factory):
+def browser():
     """A persistent Chromium context with a fresh profile; no network but file://."""
-    path = _chromium()
+    path = chromium_path()
     if path is None:
         _missing("no chromium binary on PATH")
     try:
-        from playwright.sync_api import sync_playwright
+        import playwright  # noqa: F401
     except ImportError:
         _missing("the playwright package is not installed")
-    with sync_playwright() as p:
-        context = p.chromium.launch_persistent_context(
-            str(tmp_path_factory.mktemp("chromium-profile")), executable_path=path,
-            headless=True, args=ARGS, viewport={"width": 1500, "height": 950})
+    with browser_context(path) as context:
         yield context
-        context.close()
 
 
 class Page:

@@ -53,7 +53,7 @@ def test_the_waited_on_instruction_is_the_writer_the_model_names(listing, warm):
     data = page_data(report)
     checked = 0
     for issue in data["issues"]:
-        for code, _, detail, waited in issue[5]:
+        for _code, _, detail, waited in issue[5]:
             named = re.search(r"from line (\d+)", data["strings"][detail])
             if named:
                 assert waited >= 0, data["strings"][detail]
