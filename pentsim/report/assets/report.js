@@ -570,7 +570,8 @@
         const [hex, value] = s[n].split(" ");
         st.push(`<div class="r" data-reg="${n}"><span class="n">st(${j})</span>` + (empty ?
           `<span class="empty${ch(n) || ch("fpu_tags")}">empty</span>` :
-          `<span class="v${ch(n)}">${esc(value)}</span> <span class="hint">${hex}</span>`) + `</div>`);
+          `<span class="v${ch(n)}">${hex.startsWith("ffff") ? "NaN: MMX data" : esc(value)}</span> ` +
+          `<span class="hint">${hex}</span>`) + `</div>`);
       }
       box.innerHTML = `<div class="section">general registers</div><div class="grid">${gprs}</div>` +
         `<div class="r" data-reg="eflags"><span class="n">eflags</span><span class="v${ch("eflags")}">${s.eflags} [${set}]</span></div>` +
