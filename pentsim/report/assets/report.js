@@ -343,8 +343,9 @@
         const row = gutter.get(ids[0]);
         let gut = "";
         if (row) {
-          gut = row[2] && row[3] ? `U${row[2]}/V${row[3]}` : row[2] ? "U" : "V";
-          if (row[1] > 1 && !(row[2] && row[3])) gut += "×" + row[1];
+          const count = (n) => n >= 10000 ? Math.round(n / 1000) + "k" : n;
+          gut = row[2] && row[3] ? `U${count(row[2])}/V${count(row[3])}` : row[2] ? "U" : "V";
+          if (row[1] > 1 && !(row[2] && row[3])) gut += "×" + count(row[1]);
           if (row[5]) gut += ` <span class="badge" title="stall clocks">${row[5]}</span>`;
         }
         return `<span class="line code" data-key="${key}"><span class="no">${n + 1}</span>` +
