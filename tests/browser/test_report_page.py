@@ -112,3 +112,21 @@ def test_stepping_shows_the_registers_that_run_reports(open_page, tmp_path, caps
     page.select_option("#mm-lanes", "b")
     lanes = page.inner_text('#registers [data-reg="mm0"] .v').split()
     assert len(lanes) == 8 and "".join(lanes) == final["mm0"][2:]
+
+
+def test_diff_page_marks_the_pairs_gained_and_lost(open_page, tmp_path):
+    from pentsim.report.html import diff_page, pair_changes
+    from pentsim.timing import Options
+
+    program = pentsim.load(ZBUF2)
+    a = program.report(warm=True, steps=False)
+    b = program.report(warm=True, steps=False,
+                       options=Options(disabled=frozenset({"mmx.external"})))
+    path = tmp_path / "diff.html"
+    path.write_text(diff_page(a, b))
+    page = open_page(path)
+    gained = set(pair_changes(a.timeline, b.timeline)["gained"])
+    seen = set(map(int, page.page.eval_on_selector_all(
+        '#timeline-inner .box.gained[data-track="1"]', "els => els.map(e => e.dataset.step)")))
+    assert seen and seen <= gained
+    assert page.errors == [] and page.requests == []

@@ -623,6 +623,7 @@
         steps.map((k) => `<tr><td class="num">${R.iss[k][CLOCK]}</td><td class="mono">${esc(instrText(R, R.iss[k][INSTR]))}</td>` +
           `<td class="mono">${esc(instrText(R, R.iss[k + 1][INSTR]))}</td></tr>`).join("") + `</tbody></table>`;
     }
+    document.querySelector("#table-pane h2").textContent = "Pairs, B against A";
     $("regions").innerHTML = pairList(B, DATA.pairs.gained, "gained in B");
     $("source-pane").style.display = "none";
     $("side").style.display = "block";
