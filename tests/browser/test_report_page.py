@@ -27,13 +27,18 @@ def _page_file(tmp_path: Path, listing: Path, **options) -> tuple[Path, object]:
     return report.save(tmp_path / f"{listing.stem}.html"), report
 
 
-@pytest.mark.parametrize("listing", ["zbuf_part2", "zbuf_scanline", "fast_ftol_call",
-                                     "zbuf_part34"])
-def test_page_loads_without_errors_or_network(open_page, tmp_path, listing):
-    path, _ = _page_file(tmp_path, ROOT / f"asm/article/{listing}.asm", warm=True)
+@pytest.mark.parametrize("listing, options", [
+    ("zbuf_part2", []), ("zbuf_scanline", []), ("fast_ftol_call", ["--cpu", "p54c"]),
+    ("zbuf_part34", ["--model", "count"])])
+def test_page_loads_without_errors_or_network(open_page, tmp_path, listing, options):
+    path = tmp_path / f"{listing}.html"
+    assert main(["report", str(ROOT / f"asm/article/{listing}.asm"), "--warm", *options,
+                 "--html", str(path)]) == 0
     page = open_page(path)
-    page.page.click("#step-end")
-    page.page.click("#step-back-clock")
+    for button in ("#step-fwd-clock", "#step-fwd", "#step-end", "#step-back-clock",
+                   "#step-back", "#zoom-out", "#step-start"):
+        page.page.click(button)
+    page.page.hover("#regions tr[data-instr]")
     assert page.errors == [] and page.requests == []
     assert path.stat().st_size < 1_000_000
 
@@ -130,3 +135,19 @@ def test_diff_page_marks_the_pairs_gained_and_lost(open_page, tmp_path):
         '#timeline-inner .box.gained[data-track="1"]', "els => els.map(e => e.dataset.step)")))
     assert seen and seen <= gained
     assert page.errors == [] and page.requests == []
+
+
+def test_the_notebook_view_runs_inside_its_iframe(browser, tmp_path):
+    report = pentsim.load(ZBUF2).report(warm=True)
+    path = tmp_path / "cell.html"
+    path.write_text(f"<!DOCTYPE html><html><body>{report._repr_html_()}</body></html>")
+    page = browser.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(path.as_uri())
+    frame = page.frame_locator("iframe")
+    frame.locator("#timeline-inner .box").first.wait_for()
+    frame.locator("#step-fwd").click()
+    assert frame.locator("#position").inner_text().startswith("step 1/145")
+    assert errors == []
+    page.close()

@@ -457,9 +457,13 @@
       return row ? row[8] : R.lastStep.get(i);
     };
     for (const el of [$("regions"), $("source")]) {
-      el.addEventListener("mouseover", (ev) => {
-        const tr = ev.target.closest("tr[data-step]");
-        if (tr) highlight(+tr.dataset.step, true);
+      el.addEventListener("mouseover", (ev) => { // a row: why, in the side panel
+        const tr = ev.target.closest("tr[data-step],tr[data-instr]");
+        if (!tr) return;
+        const k = tr.dataset.step !== undefined ? +tr.dataset.step : R.regionLast(+tr.dataset.instr, tr);
+        if (k === undefined || k < 0) return;
+        highlight(k, true);
+        $("details").innerHTML = issueHtml(R, k, true);
       });
       el.addEventListener("mouseleave", () => highlight(tl.state.sel, false));
     }
