@@ -54,7 +54,9 @@ def iframe(page: str, height: int = 900) -> str:
 
 def _page(data: dict, title: str, mode: str) -> str:
     template = (ASSETS / "report.html").read_text()
-    blob = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    # "<" only occurs inside JSON strings; as \u003c no "</script>" or "<!--" in a source
+    # comment can end the script element early
+    blob = json.dumps(data, separators=(",", ":")).replace("<", "\\u003c")
     return (template.replace("{{title}}", html.escape(title))
             .replace("{{mode}}", mode)
             .replace("/*{{css}}*/", (ASSETS / "report.css").read_text())

@@ -113,3 +113,12 @@ def test_notebook_view_is_the_page_in_an_iframe():
     view = report._repr_html_()
     assert view.startswith("<iframe srcdoc=") and "&lt;script" in view
     assert "== (whole run)" in str(report)
+
+
+def test_source_text_cannot_end_the_data_script(tmp_path):
+    listing = tmp_path / "t.asm"
+    listing.write_text(".586\n.MODEL FLAT\n.CODE\nf PROC ; </script><!-- <b>\n    ret\n"
+                       "f ENDP\nEND f\n")
+    page = pentsim.load(listing).report().html()
+    data = _blob(page)
+    assert data["files"][0]["lines"][3] == "f PROC ; </script><!-- <b>"
