@@ -15,6 +15,7 @@ from pentsim.schedule.rewrite import write_tree
 from pentsim.schedule.scheduler import Settings, schedule_listing
 from pentsim.timing import Options
 from pentsim.workload import Workload
+from tests.schedule.test_scheduler import section2_by_hand
 
 ROOT = Path(__file__).resolve().parents[2]
 ZBUF = ROOT / "asm/article/zbuf_part2.asm"
@@ -41,7 +42,7 @@ def test_alignment_follows_the_marks(scheduled):
 def test_diff_of_a_listing_and_its_schedule(scheduled):
     d = diff_listings(str(ZBUF), str(scheduled), Workload(), Options(), warm=True)
     whole, region = d.regions
-    assert region.name == "zbuf_section2" and region.a.clocks == 116  # expect.toml
+    assert region.name == "zbuf_section2" and region.a.clocks == section2_by_hand()
     assert region.b.clocks < region.a.clocks and region.b.paired > region.a.paired
     assert region.a.instructions == region.b.instructions == 108
     assert region.gained and all(c.count_b == 4 and c.why.startswith(("in A", "A does"))
@@ -62,10 +63,12 @@ def test_a_listing_against_itself_changes_nothing():
 def test_text_and_json(scheduled, capsys):
     assert main(["diff", str(ZBUF), str(scheduled), "--warm"]) == 0
     out = capsys.readouterr().out
-    assert "pairs gained" in out and "== zbuf_section2" in out and "116" in out
+    assert "pairs gained" in out and "== zbuf_section2" in out
+    assert f"zbuf_section2      {section2_by_hand()}" in out
     assert main(["diff", str(ZBUF), str(scheduled), "--warm", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert doc["schema"] == "pentsim.diff/1" and doc["regions"][1]["a"]["clocks"] == 116
+    assert doc["schema"] == "pentsim.diff/1"
+    assert doc["regions"][1]["a"]["clocks"] == section2_by_hand()
 
 
 def test_different_default_entries_are_a_clear_error(tmp_path, capsys):

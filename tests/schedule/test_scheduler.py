@@ -4,6 +4,7 @@ wrong schedule."""
 
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -21,6 +22,15 @@ from pentsim.workload import Workload
 
 ROOT = Path(__file__).resolve().parents[2]
 ZBUF = ROOT / "asm/article/zbuf_part2.asm"
+
+
+def section2_by_hand() -> int:
+    """Section #2's warm clocks over its 4 groups as derived by hand from the timing rules
+    in zbuf_part2.expect.toml (not by the model)."""
+    expect = tomllib.loads(ZBUF.with_suffix(".expect.toml").read_text())
+    run = next(r for r in expect["runs"] if r.get("warm"))
+    return run["regions"]["zbuf_section2"]["clocks"]
+
 WARM = Settings(warm=True)
 
 PAIRS = """.586
@@ -71,13 +81,13 @@ def test_the_obvious_better_order_of_two_dependent_pairs(tmp_path):
 
 
 def test_zbuf_section2_gets_faster_and_stays_correct(tmp_path):
-    """Section #2 takes 116 clocks over 4 groups as written (29 per group, derived by hand
-    in zbuf_part2.expect.toml); the schedule must take fewer, pass its check, and be text
-    that pentsim assembles back into the program that was timed."""
+    """Section #2 takes the clocks derived by hand in zbuf_part2.expect.toml as written
+    (116 over 4 groups); the schedule must take fewer, pass its check, and be text that
+    pentsim assembles back into the program that was timed."""
     s = schedule_listing(ZBUF, Workload(), Settings(warm=True, region="zbuf_section2"))
     before, after = region_clocks(s.before, "zbuf_section2"), region_clocks(s.after,
                                                                             "zbuf_section2")
-    assert before == 116 and after < before
+    assert before == section2_by_hand() and after < before
     assert s.verdict.ok and s.verdict.compared >= 8
     assert [Path(p).name for p in s.texts] == ["zbuf_section2.inc"]  # only the fragment
     main = rewrite.write_tree(s.program, s.texts, tmp_path)
