@@ -42,14 +42,17 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                     "as written and as scheduled on random inputs; a schedule that ends in "
                     "another state is refused. Comments stay with their lines; moved lines "
                     "say where they came from.",
-        epilog="FILE may be an .inc fragment: the listing that INCLUDEs it is run and only "
-               "the fragment's lines move; --out FILE then writes the fragment.")
+        epilog="--out DIR (an existing directory, or ending in '/') writes a copy of every "
+               "file of the listing, the changed ones scheduled, that runs on its own; "
+               "--out FILE writes the one file that changed. FILE may be an .inc fragment: "
+               "the listing beside it that INCLUDEs it is run and only the fragment's lines "
+               "move; --out FILE then writes the fragment. See docs/schedule.md.")
     p.add_argument("file", metavar="FILE", help="MASM listing (or INCLUDEd .inc fragment)")
     add_input_arguments(p)
     p.add_argument("--region", metavar="NAME", help="move only instructions inside the "
                    "'; PMMX-BEGIN NAME' region")
     p.add_argument("--out", metavar="FILE|DIR", help="write the scheduled text (see below; "
-                   "default: only show it)")
+                   "default: only show the changed blocks)")
     p.add_argument("--cpu", choices=("p55c", "p54c"), default="p55c",
                    help="the model to schedule for (default p55c)")
     p.add_argument("--model", choices=sorted(MODELS), default="full",
