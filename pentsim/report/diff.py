@@ -6,14 +6,17 @@ first. Per region (the whole run, then each `; PMMX-BEGIN` region either one exe
 clocks, instructions, pairing and CPI of each, the stall clocks by reason, and the pairs
 gained and lost, each with the reason the other listing gave for not making it.
 
-To say "the same pair" the two listings' instructions must be matched up. They are
-matched, in this order of trust:
+To say "the same pair" the two listings' instructions must be matched up. A file of B
+stands for the file of A with the same name, else for the one in the same place in the
+INCLUDE order (so b.asm may be compared with a.asm). Instructions are matched, in this
+order of trust:
 
 1. the marks `pentsim schedule` writes: a line marked `; moved from line N` matches the
    instruction on line N of the same file in A, one marked only `; renamed R to S` the
    instruction on its own line, if the mnemonic agrees (renaming changes the text);
 2. the same file, the same line and the same instruction text;
-3. the same file and the same instruction text, the k-th such in A with the k-th in B.
+3. the same file and the same instruction text, the k-th such in A with the k-th in B;
+4. the same text in any file, in the same way.
 
 What stays unmatched (an instruction only one listing has) is listed, and pairs that
 involve it count as gained or lost. Pairs are counted per execution: the U-pipe
@@ -42,7 +45,8 @@ from pentsim.workload import Workload
 class Match:
     a: int | None  # instruction index in A
     b: int | None
-    how: str  # "moved", "renamed", "same line", "same text", "only in A", "only in B"
+    how: str  # "moved", "renamed", "same line", "same text", "same text elsewhere",
+    # "only in A", "only in B"
 
 
 @dataclass(frozen=True)
@@ -81,13 +85,26 @@ class ListingDiff:
         return [m for m in self.matches if m.a is None or m.b is None]
 
 
-def _key(instr: Instr) -> tuple[str, int]:
-    return Path(instr.loc.path).name, instr.loc.line
+def file_pairs(a: Program, b: Program) -> dict[str, str]:
+    """Which of A's files each of B's files stands for: the one with the same name, else
+    the one in the same place in the INCLUDE order (b.asm for a.asm, x_b.inc for x.inc)."""
+    names_a = [Path(f).name for f in dict.fromkeys([a.path, *a.files])]
+    names_b = [Path(f).name for f in dict.fromkeys([b.path, *b.files])]
+    out = {}
+    for k, name in enumerate(names_b):
+        out[name] = name if name in names_a else names_a[k] if k < len(names_a) else name
+    return out
 
 
 def align(a: Program, b: Program) -> list[Match]:
     """Match B's instructions with A's (see the module docstring)."""
-    by_line = {_key(i): i for i in a.instructions}
+    files = file_pairs(a, b)
+
+    def where(i: Instr) -> str:  # B's file under A's name
+        name = Path(i.loc.path).name
+        return files.get(name, name)
+
+    by_line = {(Path(i.loc.path).name, i.loc.line): i for i in a.instructions}
     taken: dict[int, int] = {}  # a index -> b index
     how: dict[int, str] = {}
 
@@ -100,22 +117,26 @@ def align(a: Program, b: Program) -> list[Match]:
     for i in b.instructions:  # 1: the marks pentsim schedule writes
         line = moved_from(i.loc.text)
         if line is not None:
-            take(by_line.get((Path(i.loc.path).name, line)), i, "moved",
+            take(by_line.get((where(i), line)), i, "moved",
                  lambda x, y: x.mnemonic == y.mnemonic)
         elif renamed_mark(i.loc.text):
-            take(by_line.get(_key(i)), i, "renamed", lambda x, y: x.mnemonic == y.mnemonic)
+            take(by_line.get((where(i), i.loc.line)), i, "renamed",
+                 lambda x, y: x.mnemonic == y.mnemonic)
     for i in b.instructions:  # 2: the same line, the same text
         if moved_from(i.loc.text) is None:
-            take(by_line.get(_key(i)), i, "same line", lambda x, y: x.text == y.text)
-    free_a: dict[tuple[str, str], list[int]] = {}
-    for i in a.instructions:
-        if i.index not in taken:
-            free_a.setdefault((Path(i.loc.path).name, i.text), []).append(i.index)
-    for i in b.instructions:  # 3: the same text, in order
-        queue = free_a.get((Path(i.loc.path).name, i.text))
-        if i.index not in how and queue:
-            taken[queue.pop(0)] = i.index
-            how[i.index] = "same text"
+            take(by_line.get((where(i), i.loc.line)), i, "same line",
+                 lambda x, y: x.text == y.text)
+    for scope in ("same text", "same text elsewhere"):  # 3, 4: the same text, in order
+        free_a: dict[tuple[str, str], list[int]] = {}
+        for i in a.instructions:
+            if i.index not in taken:
+                file = Path(i.loc.path).name if scope == "same text" else ""
+                free_a.setdefault((file, i.text), []).append(i.index)
+        for i in b.instructions:
+            queue = free_a.get((where(i) if scope == "same text" else "", i.text))
+            if i.index not in how and queue:
+                taken[queue.pop(0)] = i.index
+                how[i.index] = scope
     matches = [Match(ai, bi, how[bi]) for ai, bi in taken.items()]
     matches += [Match(i.index, None, "only in A") for i in a.instructions if i.index not in taken]
     matched_b = set(taken.values())
@@ -221,7 +242,8 @@ def region_table(diff: ListingDiff, labels: tuple[str, str] = ("A", "B")) -> str
 
 
 _MATCH_WORDS = {"moved": "by 'moved from line' marks", "renamed": "by 'renamed' marks",
-                "same line": "on the same line", "same text": "by their text elsewhere",
+                "same line": "on the same line", "same text": "by their text in the file",
+                "same text elsewhere": "by their text in another file",
                 "only in A": "only in A", "only in B": "only in B"}
 
 

@@ -84,3 +84,20 @@ def test_a_missing_entry_names_the_file(tmp_path):
     other.write_text(".586\n.MODEL FLAT\n.CODE\ng PROC\n    ret\ng ENDP\nEND\n")
     with pytest.raises(PentsimError, match="other.asm: unknown entry zbuf_part2"):
         diff_listings(str(ZBUF), str(other), Workload(entry="zbuf_part2"), Options())
+
+
+def test_renamed_files_and_an_added_instruction(tmp_path):
+    """B renames the fragment and adds two instructions to it: the files pair by their
+    place, everything else matches, and the two are only in B."""
+    article = ROOT / "asm/article"
+    fragment = (article / "zbuf_section2.inc").read_text().replace(
+        "PACKSSDW    MM4, MM2", "PACKSSDW    MM4, MM2\nNOP\nMOVQ MM7, MM4")
+    (tmp_path / "other.inc").write_text(fragment)
+    (tmp_path / "b.asm").write_text(ZBUF.read_text().replace("zbuf_section2.inc",
+                                                              "other.inc"))
+    d = diff_listings(str(ZBUF), str(tmp_path / "b.asm"), Workload(), Options(), warm=True)
+    only = [m for m in d.matches if m.a is None or m.b is None]
+    b = assemble(tmp_path / "b.asm")
+    assert sorted(b.instructions[m.b].text for m in only) == ["movq mm7, mm4", "nop"]
+    region = d.regions[1]
+    assert region.b.instructions - region.a.instructions == 2 * 4
