@@ -13,7 +13,11 @@ err on the safe side in two different directions:
 Resources are named strings: a GPR in three lanes (`eax.0` bits 7:0, `eax.1` bits 15:8,
 `eax.2` bits 31:16, so AL, AH and AX are exact), the flags one by one (`CF` … `OF`, `DF`),
 and `mm0` … `mm7`. The x87 stack and the MMX/x87 tag state are not resources: `fp` says
-how the instruction relates to them (see `pentsim/schedule/deps.py`). Memory accesses are
+how the instruction relates to them (see `pentsim/schedule/deps.py`). Since ST(i) is the
+register MMj for j = (TOP + i) mod 8, an x87 instruction that uses the stack may read and
+write any of `mm0` … `mm7`: so a value an MMX instruction leaves for x87 code (a listing
+without EMMS) stays live, and renaming never moves an MMX value into a register that x87
+code still reads. Memory accesses are
 kept as their address shapes (`MemRef`), since only the block around them can tell whether
 two of them may overlap.
 """
@@ -186,6 +190,8 @@ def access(instr: Instr) -> Access:
         fp = "x87" if kind == "emms" else "mmx"
     elif family == "x87":
         fp = "x87"
+        if instr.mnemonic not in X87_CONTROL:  # ST(i) is some MMj: the same registers
+            b.write(MMX_REGS, surely=False)
     return Access(frozenset(b.reads), frozenset(b.writes), frozenset(b.kills),
                   tuple(b.memory), fp, kind in TERMINATORS, frozenset(b.named - b.fixed),
                   frozenset(b.fixed))

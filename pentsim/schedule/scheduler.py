@@ -28,7 +28,7 @@ from pathlib import Path
 
 from pentsim.exec.faults import ExecFault
 from pentsim.masm import assemble
-from pentsim.masm.errors import PentsimError
+from pentsim.masm.errors import PentsimError, did_you_mean
 from pentsim.masm.program import Instr, Program
 from pentsim.report.data import summarize
 from pentsim.schedule import rewrite
@@ -107,6 +107,7 @@ def schedule_listing(path: str | Path, workload: Workload | None = None,
     workload = workload or Workload()
     settings = settings or Settings()
     program = assemble(path)
+    _check_region(program, settings.region)
     before, call = workload.time(program, settings.options, settings.warm, settings.model)
     accesses = [access(i) for i in program.instructions]
     live = analyse(program, settings.convention, accesses)
@@ -132,6 +133,15 @@ def schedule_listing(path: str | Path, workload: Workload | None = None,
     if not verdict.ok:
         raise ScheduleRefused(f"not written: {verdict.summary()}", result)
     return result
+
+
+def _check_region(program: Program, region: str | None) -> None:
+    names = list(dict.fromkeys(r for i in program.instructions for r in i.regions))
+    if region is not None and region not in names:
+        raise PentsimError(f"{program.path} has no region named {region}",
+                           did_you_mean(region, names) or
+                           ("regions: " + ", ".join(names) if names else
+                            "mark one with '; PMMX-BEGIN name' and '; PMMX-END'"))
 
 
 def _wanted(block: Block, ctx: _Context) -> bool:

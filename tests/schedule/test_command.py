@@ -86,3 +86,9 @@ def test_a_fragment_nobody_includes_is_a_clear_error(tmp_path, capsys):
     lonely.write_text("    nop\n")
     assert main(["schedule", str(lonely)]) == 2
     assert "no .asm file beside it INCLUDEs it" in capsys.readouterr().err
+
+
+def test_an_unknown_region_is_a_clear_error(capsys):
+    assert main(["schedule", str(ARTICLE / "zbuf_part2.asm"), "--region", "zbuf_sectoin2"]) == 2
+    err = capsys.readouterr().err
+    assert "no region named zbuf_sectoin2" in err and "did you mean zbuf_section2" in err

@@ -94,9 +94,11 @@ def test_mmx_instructions_commute_x87_and_emms_do_not():
     g = graph("paddw mm0, mm1", "psubw mm2, mm3", "emms", "fld1", "fld1")
     assert edge(g, 0, 1) is None
     assert edge(g, 1, 2) == "x87/MMX state" and edge(g, 0, 2) == "x87/MMX state"
-    assert edge(g, 3, 4) == "x87/MMX state"
+    assert edge(g, 3, 4) is not None  # x87 keeps its order (and shares the MMx registers)
     g2 = graph("fld1", "movq mm0, mm1")
-    assert edge(g2, 0, 1) == "x87/MMX state"
+    assert edge(g2, 0, 1) is not None
+    g3 = graph("fnstcw word ptr x", "movq mm0, mm1")  # no register in common: the state
+    assert edge(g3, 0, 1) == "x87/MMX state"
 
 
 def test_a_terminated_block_keeps_its_branch_last():

@@ -84,3 +84,11 @@ def test_local_after_walks_one_block_backwards():
     out = local_after(accesses, mask(lanes_of("ebx")))
     assert names(out[0]) == lanes_of("eax")  # EAX is read by the second, EBX written there
     assert names(out[1]) == lanes_of("ebx")
+
+
+def test_x87_code_reads_the_mmx_registers_it_shares():
+    """ST(i) is physical register (TOP + i) mod 8, which MMX calls MMj: an MMX value that
+    x87 code after it may read (no EMMS between) stays live."""
+    program, result = live("f PROC\n    movq mm5, mm1\n    fstp dword ptr x\n    emms\n"
+                           "    ret\nf ENDP\n")
+    assert "mm5" in after(program, result, "movq mm5, mm1")
