@@ -74,7 +74,7 @@ class Settings:
 @dataclass
 class Schedule:
     program: Program  # as written
-    scheduled: Program  # re-assembled from `texts`
+    scheduled: Program  # re-assembled from `texts` (in a temporary folder, since removed)
     texts: dict[str, str]  # path -> new text, for each file that changed
     changes: list[BlockChange]
     before: Timeline
@@ -96,7 +96,7 @@ class _Context:
     accesses: list[Access]
     after: list[int]  # live mask after each instruction
     first_run: dict[int, int]  # block start index -> trace step of its first execution
-    trace_steps: list
+    trace_steps: list[tuple]  # the timed call's Trace steps
     settings: Settings
 
 
