@@ -305,11 +305,9 @@ def default_entry(program: Program) -> str | None:
     return program.entry or next(iter(p.name for p in program.procs.values()), None)
 
 
-def diff_listings(a_path: str, b_path: str, workload: Workload, options: Options,
-                  warm: bool = False, model: str = "full") -> ListingDiff:
-    """Assemble, run and time two listings with the same inputs, and compare them."""
+def assemble_pair(a_path: str, b_path: str, entry: str | None) -> tuple[Program, Program]:
+    """Both listings assembled, once it is clear that one entry starts both runs."""
     a, b = assemble(a_path), assemble(b_path)
-    entry = workload.entry
     if entry is None:
         ea, eb = default_entry(a), default_entry(b)
         if (ea or "").lower() != (eb or "").lower():
@@ -321,6 +319,13 @@ def diff_listings(a_path: str, b_path: str, workload: Workload, options: Options
                 Machine(program).entry_index(entry)
             except PentsimError as e:
                 raise PentsimError(f"{path}: {e.message}", e.hint) from None
+    return a, b
+
+
+def diff_listings(a_path: str, b_path: str, workload: Workload, options: Options,
+                  warm: bool = False, model: str = "full") -> ListingDiff:
+    """Assemble, run and time two listings with the same inputs, and compare them."""
+    a, b = assemble_pair(a_path, b_path, workload.entry)
     ta, _ = workload.time(a, options, warm, model)
     tb, _ = workload.time(b, options, warm, model)
     return compare(a, ta, b, tb, warm)

@@ -101,3 +101,21 @@ def test_renamed_files_and_an_added_instruction(tmp_path):
     assert sorted(b.instructions[m.b].text for m in only) == ["movq mm7, mm4", "nop"]
     region = d.regions[1]
     assert region.b.instructions - region.a.instructions == 2 * 4
+
+
+def test_html_writes_the_two_timelines_with_the_pairs_gained_and_lost(scheduled, tmp_path,
+                                                                      capsys):
+    """`--html`: one page holding both runs; its pair changes agree with the text diff's
+    count of paired instructions (two per pair)."""
+    import re
+
+    out = tmp_path / "diff.html"
+    assert main(["diff", str(ZBUF), str(scheduled), "--warm", "--html", str(out)]) == 0
+    assert "wrote" in capsys.readouterr().out
+    page = out.read_text()
+    blob = json.loads(re.search(r'<script type="application/json" id="data">(.*?)</script>',
+                                page, re.S).group(1))
+    whole = diff_listings(str(ZBUF), str(scheduled), Workload(), Options(), warm=True).regions[0]
+    net = len(blob["pairs"]["gained"]) - len(blob["pairs"]["lost"])
+    assert net > 0 and 2 * net == whole.b.paired - whole.a.paired
+    assert "http://" not in page and "https://" not in page
