@@ -69,6 +69,7 @@ from pathlib import Path
 import numpy as np
 
 from pentsim.kernels import registry
+from pentsim.kernels.batched import BatchKernelMachine
 from pentsim.kernels.cycles import CallTimer, ClockBench
 from pentsim.kernels.harness import KernelMachine, load_passes
 from pentsim.kernels.scene import MAX_PERSPECTIVE_SPAN, Scene, Span
@@ -246,13 +247,16 @@ def variants_program() -> Program:
 
 
 class _Runner:
-    """An untraced KernelMachine per program for drawing, a ClockBench per program for
-    timing; both with the tables of one format and a buffer for the division parameters."""
+    """An untraced KernelMachine per program for drawing (or a BatchKernelMachine: every
+    row a lane), a ClockBench per program for timing; all with the tables of one format and
+    a buffer for the division parameters."""
 
-    def __init__(self, fmt: str):
+    def __init__(self, fmt: str, engine: str = "batched"):
         self.fmt = fmt
         programs = {"passes": load_passes(), "variants": variants_program()}
         self.draw = {k: KernelMachine(fmt, p) for k, p in programs.items()}
+        self.batched = {k: BatchKernelMachine(fmt, p, buffers={"divideParams": 48})
+                        for k, p in programs.items()} if engine == "batched" else None
         self.bench = {k: ClockBench(p, fmt) for k, p in programs.items()}
         self.params = {id(m): m.add_buffer("divideParams", 48)
                        for m in [k.machine for k in self.draw.values()] +
@@ -274,6 +278,29 @@ class _Runner:
         for call in calls:
             km.call(call.entry, self._args(call, v, km.machine, km.screen))
         return km.machine.read(km.screen, 2 * width, dtype=np.uint16)
+
+    def draw_image(self, v: Variant, scene: Scene) -> np.ndarray:
+        """Every row of `scene` drawn with variant `v`: row by row, or all rows as the
+        lanes of one batch (row y's j-th call is lane y's j-th call)."""
+        rows = [row_calls(v, scene, y) for y in range(scene.height)]
+        if self.batched is None:
+            return np.array([self.draw_row(v, calls, scene.width) for calls in rows],
+                            dtype=np.uint16).reshape(scene.height, scene.width)
+        bk = self.batched[rows[0][0].program]
+        b = bk.prepare(scene.height)
+        b.write(bk.screen, np.zeros(scene.width, dtype=np.uint16))
+        chosen = registry.texture(v.texture).variant(v.wood)
+        for column in zip(*rows):
+            first = column[0]
+            if first.params is not None:
+                block = bk.buffers["divideParams"]
+                b.write_lanes(block, np.array([twin.params_block(c.params) for c in column]))
+                lead: list = [block]
+            else:
+                lead = list(np.array([c.coords for c in column], dtype=np.int64).T)
+            bk.call(first.entry, [*lead, first.n, bk.screen + 2 * first.x0, v.octaves,
+                                  *chosen.pass_args], range(scene.height))
+        return b.read(bk.screen, 2 * scene.width, dtype=np.uint16).copy()
 
     def time_rows(self, v: Variant, warmup: Sequence[Call], timed: Sequence[Call]) -> int:
         """Clocks of the `timed` calls on a model that has just run the `warmup` calls."""
@@ -323,12 +350,9 @@ class Point:
 def texture_point(v: Variant, width: int, height: int, runner: _Runner) -> Point:
     scene = _scene(v, width, height, runner.fmt)
     t = tables(runner.fmt)
-    image = np.zeros((height, width), dtype=np.uint16)
-    mismatches = 0
-    for y in range(height):
-        calls = row_calls(v, scene, y)
-        image[y] = runner.draw_row(v, calls, width)
-        mismatches += int(np.count_nonzero(image[y] != twin_row(v, scene, y, t)))
+    image = runner.draw_image(v, scene)
+    mismatches = sum(int(np.count_nonzero(image[y] != twin_row(v, scene, y, t)))
+                     for y in range(height))
     ideal = textures.ideal_render(scene)
     cmp = compare(image, ideal, runner.fmt)
     mid = height // 2
@@ -395,8 +419,11 @@ def mark_pareto(points: Sequence[Point]) -> None:
 
 def measure(size: tuple[int, int] = DEFAULT_SIZE, fmt: str = "565",
             selected: Sequence[Variant] | None = None,
-            progress: Callable[[int, int, str], None] | None = None) -> list[Point]:
-    """Every variant's point (or those `selected`), with the Pareto fronts marked."""
+            progress: Callable[[int, int, str], None] | None = None,
+            engine: str = "batched") -> list[Point]:
+    """Every variant's point (or those `selected`), with the Pareto fronts marked; the
+    images drawn on `engine` (batched or scalar: the same pixels), the clocks always
+    timed from the scalar engine's Trace."""
     width, height = size
     if not (4 <= width <= MAX_SIZE and 2 <= height <= MAX_SIZE):
         raise PentsimError(f"--size {width}x{height}: width 4..{MAX_SIZE}, height "
@@ -404,7 +431,7 @@ def measure(size: tuple[int, int] = DEFAULT_SIZE, fmt: str = "565",
     if fmt not in FORMATS:
         raise PentsimError(f"format {fmt!r}: expected one of {', '.join(FORMATS)}")
     chosen = list(selected) if selected is not None else variants()
-    runner = _Runner(fmt)
+    runner = _Runner(fmt, engine)
     points: list[Point] = []
     textures_ = [v for v in chosen if v.family != FTOL_FAMILY]
     for k, v in enumerate(textures_):
@@ -573,14 +600,14 @@ def draw(points: Sequence[Point], path: Path) -> None:
 
 def chart_methods(out: Path, size: tuple[int, int] = DEFAULT_SIZE, fmt: str = "565",
                   selected: Sequence[Variant] | None = None,
-                  progress: Callable[[int, int, str], None] | None = None
-                  ) -> tuple[Path, Path, list[Point]]:
+                  progress: Callable[[int, int, str], None] | None = None,
+                  engine: str = "batched") -> tuple[Path, Path, list[Point]]:
     """Measure, write methods_chart.csv and draw methods_chart.png in `out`."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise PentsimError(f"cannot create the output directory {out}: {e.strerror}") from None
-    points = measure(size, fmt, selected, progress)
+    points = measure(size, fmt, selected, progress, engine)
     csv_path, png_path = out / CSV_NAME, out / PNG_NAME
     try:
         write_csv(points, csv_path)
@@ -621,7 +648,8 @@ def _methods_command(args: argparse.Namespace) -> int:
     progress = _Progress()
     try:
         png, csv_path, points = chart_methods(Path(args.out), parse_size(args.size),
-                                              args.format, progress=progress)
+                                              args.format, progress=progress,
+                                              engine=args.engine)
     finally:
         progress.finish()
     bad = [p.variant.name for p in points if p.twin_mismatches]
@@ -652,6 +680,10 @@ def add_methods_parser(charts: argparse._SubParsersAction) -> argparse.ArgumentP
                         f"{DEFAULT_SIZE[1]}; width 4..{MAX_SIZE})")
     p.add_argument("--format", default="565", choices=FORMATS,
                    help="16-bit pixel format (default 565)")
+    p.add_argument("--engine", default="batched", choices=("batched", "scalar"),
+                   help="draw the images with every row a lane of one batch (default) or "
+                        "row by row on the scalar interpreter: the same pixels; the clocks "
+                        "are timed from the scalar engine's Trace either way")
     p.set_defaults(handler=_methods_command)
     return p
 

@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from pentsim.exec.faults import ExecFault
+from pentsim.kernels.batched import BatchKernelMachine
 from pentsim.kernels.harness import KernelMachine, load_passes
 from pentsim.kernels.scene import Scene
 from pentsim.kernels.tables import tables
@@ -347,11 +348,14 @@ def wrap_probe(bias: int, octaves: int = 3, km: KernelMachine | None = None) -> 
 
 # ---- what it looks like ----------------------------------------------------------------------
 def gain_image(texture: str, start_shift: int, width: int = 192, height: int = 48,
-               octaves: int = 3) -> np.ndarray:
+               octaves: int = 3, engine: str = "batched") -> np.ndarray:
     """A `texture` render (wood or marble) whose turbulence is 2^(5 - start_shift) times
-    the design's, drawn by the passes of `gain_program(start_shift)`: 16-bit pixels."""
+    the design's, drawn by the passes of `gain_program(start_shift)` on `engine` (batched
+    or scalar: the same pixels): 16-bit pixels."""
     scene = Scene(texture, width, height, octaves=octaves)
-    km = KernelMachine(scene.fmt, gain_program(start_shift))
+    program = gain_program(start_shift)
+    km = BatchKernelMachine(scene.fmt, program) if engine == "batched" else \
+        KernelMachine(scene.fmt, program)
     result, _ = km.render(scene)
     return result.pixels
 

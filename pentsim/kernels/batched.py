@@ -17,7 +17,7 @@ lane count is fixed when it is built); the padding's pixels and steps are droppe
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -42,17 +42,21 @@ BLOCK = 512  # rows per batch
 class BatchKernelMachine:
     """passes.asm in a Batch with the tables of one pixel format: one lane per scanline."""
 
-    def __init__(self, fmt: str = "565", program: Program | None = None, block: int = BLOCK):
+    def __init__(self, fmt: str = "565", program: Program | None = None, block: int = BLOCK,
+                 buffers: Mapping[str, int] | None = None):
         self.fmt = fmt
         self.program = program if program is not None else load_passes()
         self.block = block
+        self.extra = dict(buffers or {})  # more named buffers: name -> size
+        self.buffers: dict[str, int] = {}  # their addresses
         self.batch: Batch | None = None
         self.steps = 0
         self.scalar_steps = 0  # lane-steps the batch ran lane by lane (its fallback)
 
-    def _batch(self, lanes: int) -> Batch:
-        """A batch of `lanes` lanes with the harness's tables and buffers (the same names,
-        sizes and order as KernelMachine's, so the same addresses)."""
+    def prepare(self, lanes: int) -> Batch:
+        """The batch of `lanes` lanes with the harness's tables and buffers (the same names,
+        sizes and order as KernelMachine's, so the same addresses), then the extra ones;
+        made again only when the lane count changes."""
         if self.batch is None or self.batch.lanes != lanes:
             b = Batch(self.program, lanes)
             for name, data in tables(self.fmt).symbols().items():
@@ -61,6 +65,7 @@ class BatchKernelMachine:
             self.zrow = b.add_buffer("zrow", 2 * ROW_WORDS)
             b.add_buffer("uvTable", 16 * (TURB_WORDS // 4))
             self.params = b.add_buffer("perspParams", 4 * 6)
+            self.buffers = {name: b.add_buffer(name, size) for name, size in self.extra.items()}
             self.batch = b
         return self.batch
 
@@ -86,7 +91,7 @@ class BatchKernelMachine:
     def _render_rows(self, scene: Scene, rows: list[int], lanes: int, pixels: np.ndarray,
                      zbuf: np.ndarray | None, turb: np.ndarray | None,
                      progress: Callable[[int, int], None] | None) -> None:
-        b = self._batch(lanes)
+        b = self.prepare(lanes)
         padded = rows + [rows[-1]] * (lanes - len(rows))
         b.write_lanes(self.screen, pixels[padded])
         if zbuf is not None:
@@ -97,7 +102,7 @@ class BatchKernelMachine:
             screen = self.screen + 2 * column.x0
             for name, value in pass_memory(column, z).items():
                 self._write(name, value)
-            self._call(*pass_call(scene, column, screen), rows)
+            self.call(*pass_call(scene, column, screen), rows)
             if turb is not None:
                 words = self._span_turbulence(scene, column, rows)
                 turb[rows, column.x0:column.x0 + column.n] = words[:len(rows)]
@@ -117,9 +122,10 @@ class BatchKernelMachine:
         else:
             b.write(where, np.uint32(value & 0xFFFFFFFF))
 
-    def _call(self, entry: str, args: Sequence[int | np.ndarray], rows: list[int]) -> None:
-        """One call in every lane (an argument is one value or one per lane); a fault names
-        the scanline."""
+    def call(self, entry: str, args: Sequence[int | np.ndarray], rows: Sequence[int]) -> None:
+        """One call in every lane of the prepared batch (an argument is one value or one per
+        lane); lane k draws scanline rows[k] (the lanes past len(rows) are padding), and a
+        fault names it."""
         b = self.batch
         assert b is not None
         scalar0 = b.scalar_steps
@@ -144,7 +150,7 @@ class BatchKernelMachine:
         if params is not None:
             b.write_lanes(self.params, params.T.copy())
         for entry, args in calls:
-            self._call(entry, args, rows)
+            self.call(entry, args, rows)
         words = b.read("turbulenceBuf", 8 * quads, dtype=np.uint16).copy()
         words[:, 0] = words[:, 1]
         return words[:, :column.n]
