@@ -168,8 +168,8 @@ class Batch:
     def lane_machine(self, lane: int) -> Machine:
         """A scalar Machine holding lane `lane`'s registers and memory (a copy)."""
         m = Machine(self.program)
-        for name in self.scalar.memory.regions[len(m.memory.regions):]:
-            m.add_buffer(name.name, len(name.data))
+        for buffer in self.scalar.memory.regions[len(m.memory.regions):]:
+            m.add_buffer(buffer.name, len(buffer.data))
         for region, mine in zip(m.memory.regions, self.memory.regions):
             region.data[:] = mine.lane_view(lane)
         cpu, st = self.cpu_state(lane), m.state

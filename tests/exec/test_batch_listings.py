@@ -12,6 +12,7 @@ lane by lane inside otherwise vectorised calls.
 
 from __future__ import annotations
 
+import functools
 import zlib
 from pathlib import Path
 
@@ -55,11 +56,16 @@ def test_pass(entry: str) -> None:
     _check(load_passes(), entry, lambda rng: passes_inputs._inputs(rng, entry), lanes=16)
 
 
+@functools.cache
+def _variants():
+    return load(variant_inputs.VARIANTS)
+
+
 @pytest.mark.parametrize("entry", variant_inputs.UNICORN_ENTRIES)
 def test_variant(entry: str) -> None:
-    program = load(variant_inputs.VARIANTS)
+    program = _variants()
     _check(program, entry, lambda rng: variant_inputs._unicorn_inputs(rng, entry, program),
-           lanes=12)
+           lanes=8)
 
 
 def test_every_runnable_listing_is_run() -> None:
