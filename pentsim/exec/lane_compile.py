@@ -633,19 +633,19 @@ def _build_shift(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
     if fn is None:
         return None
     d_op, record = Operand(dst, ctx, write=True), _recorder(row.flags, st)
+
+    def apply(n) -> int:
+        where = d_op.locate()
+        a = d_op.get(where)
+        r = fn(a, n, bits)
+        d_op.put(where, r)
+        record(a, n, r, bits)
+        return nxt
     if isinstance(count, Imm):
         n = count.value & 0xFF
         if not n & 31:
             return lambda: nxt  # a masked count of 0 changes neither operand nor flags
-
-        def shift_i() -> int:
-            where = d_op.locate()
-            a = d_op.get(where)
-            r = fn(a, n, bits)
-            d_op.put(where, r)
-            record(a, n, r, bits)
-            return nxt
-        return shift_i
+        return lambda: apply(n)
     c_op = Operand(count, ctx)
     m8, m5 = _U32(0xFF), _U32(31)
 
@@ -656,12 +656,7 @@ def _build_shift(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
             return nxt
         if moved != len(n):
             raise NeedsScalar  # some slots shift, some do not
-        where = d_op.locate()
-        a = d_op.get(where)
-        r = fn(a, n, bits)
-        d_op.put(where, r)
-        record(a, n, r, bits)
-        return nxt
+        return apply(n)
     return shift_cl
 
 

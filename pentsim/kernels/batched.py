@@ -30,6 +30,7 @@ from pentsim.kernels.harness import (
     load_passes,
     pass_call,
     pass_memory,
+    render_buffers,
     turbulence_calls,
 )
 from pentsim.kernels.scene import Scene, SpanColumn
@@ -72,15 +73,8 @@ class BatchKernelMachine:
     def render(self, scene: Scene, progress: Callable[[int, int], None] | None = None,
                with_turbulence: bool = False) -> tuple[RenderResult, np.ndarray | None]:
         """Draw `scene` (as KernelMachine.render) with every row a lane."""
-        if scene.fmt != self.fmt:
-            raise ValueError(f"this machine holds {self.fmt} tables, the scene wants "
-                             f"{scene.fmt}")
+        pixels, zbuf, turb = render_buffers(scene, self.fmt, with_turbulence)
         start, steps0 = time.perf_counter(), self.steps
-        pixels = scene.background() if scene.zbuffer else np.zeros(
-            (scene.height, scene.width), dtype=np.uint16)
-        zbuf = scene.initial_zbuf() if scene.zbuffer else None
-        turb = np.zeros((scene.height, scene.width), dtype=np.uint16) if with_turbulence \
-            else None
         lanes = min(self.block, scene.height)
         for y0 in range(0, scene.height, lanes):
             rows = list(range(y0, min(y0 + lanes, scene.height)))

@@ -134,15 +134,8 @@ class KernelMachine:
     def render(self, scene: Scene, progress: Callable[[int, int], None] | None = None,
                with_turbulence: bool = False) -> tuple[RenderResult, np.ndarray | None]:
         """Draw `scene` row by row; returns the result and (if asked) the turbulence."""
-        if scene.fmt != self.fmt:
-            raise ValueError(f"this machine holds {self.fmt} tables, the scene wants "
-                             f"{scene.fmt}")
+        pixels, zbuf, turb = render_buffers(scene, self.fmt, with_turbulence)
         start, steps0 = time.perf_counter(), self.steps
-        pixels = scene.background() if scene.zbuffer else np.zeros(
-            (scene.height, scene.width), dtype=np.uint16)
-        zbuf = scene.initial_zbuf() if scene.zbuffer else None
-        turb = np.zeros((scene.height, scene.width), dtype=np.uint16) if with_turbulence \
-            else None
         for y in range(scene.height):
             self._render_row(scene, y, pixels, zbuf, turb)
             if progress is not None:
@@ -164,6 +157,21 @@ class KernelMachine:
         pixels[y] = self.machine.read(self.screen, 2 * w, dtype=np.uint16)
         if zbuf is not None:
             zbuf[y] = self.machine.read(self.zrow, 2 * w, dtype=np.int16)
+
+
+def render_buffers(scene: Scene, fmt: str, with_turbulence: bool
+                   ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """What a render on a machine with `fmt` tables starts from: the screen (the
+    background with a Z-buffer, else 0), the Z-buffer (with one) and room for the
+    turbulence (if asked). A scene in another format is a ValueError."""
+    if scene.fmt != fmt:
+        raise ValueError(f"this machine holds {fmt} tables, the scene wants {scene.fmt}")
+    pixels = scene.background() if scene.zbuffer else np.zeros(
+        (scene.height, scene.width), dtype=np.uint16)
+    zbuf = scene.initial_zbuf() if scene.zbuffer else None
+    turb = np.zeros((scene.height, scene.width), dtype=np.uint16) if with_turbulence \
+        else None
+    return pixels, zbuf, turb
 
 
 def pass_memory(span: Span | SpanColumn, zbuf: int) -> dict[str, int]:
