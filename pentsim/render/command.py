@@ -109,10 +109,12 @@ class Progress:
     """Progress on stderr once a render passes a second: one line redrawn at each percent
     on a terminal, a line per 10% otherwise (logs)."""
 
-    def __init__(self, label: str, stream: TextIO = sys.stderr, after: float = PROGRESS_AFTER):
-        self.label, self.stream, self.after = label, stream, after
+    def __init__(self, label: str, stream: TextIO | None = None,
+                 after: float = PROGRESS_AFTER):
+        # sys.stderr when called, not when defined (a test's capture replaces it)
+        self.label, self.stream, self.after = label, stream or sys.stderr, after
         self.start = time.perf_counter()
-        self.terminal = stream.isatty()
+        self.terminal = self.stream.isatty()
         self.last = -1
         self.shown = False
 

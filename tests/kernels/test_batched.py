@@ -91,3 +91,43 @@ def test_progress_reaches_every_row(machines):
     _, batched = machines["565"]
     batched.render(Scene("noise", 40, 5, perspective=True), lambda d, t: seen.append((d, t)))
     assert seen and seen[-1] == (5, 5) and all(a <= b for a, b in zip(seen, seen[1:]))
+
+
+@pytest.mark.parametrize("options", [
+    ["wood", "--variant", "linear", "--format", "555"],
+    ["marble", "--perspective", "quadratic", "--lighting", "2", "--zbuffer"],
+    ["fbm", "--lighting", "1", "--octaves", "4"],
+    ["noise", "--zbuffer", "--format", "555", "--perspective", "quadratic"],
+])
+def test_render_command_draws_the_same_png_on_both_engines(tmp_path, capsys, options):
+    import argparse
+
+    from pentsim.render import command
+
+    pngs = {}
+    for engine in ("batched", "scalar"):
+        parser = argparse.ArgumentParser(prog="pentsim")
+        command.add_parser(parser.add_subparsers(dest="command", required=True))
+        out = tmp_path / f"{engine}.png"
+        args = parser.parse_args(["render", *options, "--size", "21x5", "--out", str(out),
+                                  "--engine", engine])
+        assert args.handler(args) == 0
+        text = capsys.readouterr().out
+        assert "exact twin: 0 mismatching pixels of 105" in text
+        assert f"on the {engine} engine" in text
+        pngs[engine] = out.read_bytes()
+    assert pngs["batched"] == pngs["scalar"]
+
+
+def test_a_report_runs_on_the_scalar_engine(tmp_path, capsys):
+    import argparse
+
+    from pentsim.render import command
+
+    parser = argparse.ArgumentParser(prog="pentsim")
+    command.add_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["render", "marble", "--size", "8x2", "--report",
+                              "--out", str(tmp_path / "m.png")])
+    assert args.handler(args) == 0
+    text = capsys.readouterr().out
+    assert "on the scalar engine" in text and "clocks:" in text
