@@ -181,8 +181,12 @@ class MemSite:
             return self._locate_fixed()
         off = self.address(self.k)
         o = _OR(off)
-        if o <= self.limit and not o & self.amask:
-            return self.view, (off + self.region.slot_base) >> self.shift, 1  # type: ignore
+        if o <= self.limit:
+            if not o & self.amask:
+                if self.shift:
+                    return self.view, (off + self.region.slot_base) >> self.shift, 1  # type: ignore
+                return self.view, off + self.region.slot_base, 1  # type: ignore[union-attr]
+            return self._where(off, int(o))
         return self._locate_slow(off)
 
     def _locate_fixed(self) -> tuple[np.ndarray, np.ndarray, int]:
