@@ -38,6 +38,8 @@ from pentsim.exec.lane_memory import LaneMemory, LaneRegion
 from pentsim.exec.lane_mmx import LANE_OPS, LANE_SHIFTS
 from pentsim.exec.lane_state import SCRATCH, SCRATCH2, LaneState
 from pentsim.isa import alu
+from pentsim.isa.mmx_ops import MMX_OPS
+from pentsim.isa.mnemonics import CONDITIONS
 from pentsim.isa.table import Spec, spec
 from pentsim.masm.program import Imm, Instr, Mem, Program, Reg, Target
 
@@ -105,7 +107,9 @@ def build_lanes(instr: Instr, ctx: LaneContext) -> LaneOp | None:
     """The lane closure of `instr`, or None when only the scalar path can run it."""
     row = spec(instr.mnemonic)
     builder = BUILDERS.get(row.kind)
-    return None if builder is None else builder(instr, row, ctx)
+    if builder is None or row.mnemonic not in LANE_MNEMONICS:
+        return None
+    return builder(instr, row, ctx)
 
 
 def _go(nxt: int | np.ndarray) -> int:
@@ -1038,6 +1042,17 @@ def _build_emms(instr: Instr, row: Spec, ctx: LaneContext) -> LaneOp | None:
         return nxt
     return emms
 
+
+# The mnemonics these templates were written for. A row added to the table later, even of
+# a kind listed below (LOOPE beside LOOP, PUSHFD beside PUSH), runs on the scalar path
+# until a lane template is written and tested for it.
+LANE_MNEMONICS = frozenset({
+    "mov", "movzx", "movsx", "lea", "xchg", "push", "pop", "add", "adc", "sub", "sbb", "and",
+    "or", "xor", "cmp", "test", "inc", "dec", "neg", "not", "shl", "shr", "sar", "rol", "ror",
+    "mul", "imul", "cbw", "cwde", "cwd", "cdq", "jmp", "call", "ret", "loop", "jecxz", "nop",
+    "clc", "stc", "cld", "std", "movd", "movq", "emms",
+    *(f"j{cc}" for cc in CONDITIONS), *(f"set{cc}" for cc in CONDITIONS), *MMX_OPS,
+})
 
 BUILDERS: dict[str, Callable[[Instr, Spec, LaneContext], LaneOp | None]] = {
     "mov": _build_mov, "movx": _build_movx, "lea": _build_lea, "xchg": _build_xchg,

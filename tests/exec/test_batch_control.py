@@ -299,3 +299,16 @@ def test_batch_memory_and_registers():
         b.set_register("st0", 1)
     with pytest.raises(PentsimError, match="at least one lane"):
         Batch(READ, 0)
+
+
+def test_rows_without_a_lane_template_run_lane_by_lane():
+    """FWAIT is a `nop` row and RCL a `shift_cf` row, kinds with templates, but neither
+    mnemonic is one the templates were written for: the scalar path runs them."""
+    from pentsim.exec.lane_compile import BUILDERS, LANE_MNEMONICS
+    from pentsim.isa.table import TABLE
+
+    assert all(TABLE[m].kind in BUILDERS for m in LANE_MNEMONICS)
+    program = _program("", "f PROC\n    fwait\n    rcl eax, 3\n    add eax, 1\n    ret\nf ENDP")
+    outcome = _check(program, "f", [Lane(regs={"eax": v, "eflags": f})
+                                    for v, f in [(1, 2), (0x80000000, 3), (5, 0x803)]])
+    assert outcome.batch.scalar_steps == 2 * 3
