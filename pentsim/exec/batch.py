@@ -93,6 +93,7 @@ class Batch:
         self.scalar_steps = 0  # of those, the ones taken lane by lane (the fallback)
         self.divergences = 0  # steps after which the lanes of a group went different ways
         self._faults: dict[int, ExecFault] = {}
+        self._addresses: dict[str, int] = {}
         self._identity = np.arange(lanes)
         self._slot_lane = self._identity
         self._real = lanes  # slots 0.._real-1 hold distinct lanes; the rest repeat them
@@ -104,10 +105,18 @@ class Batch:
         data = size_or_data if isinstance(size_or_data, int) else _raw(size_or_data)
         base = self.scalar.add_buffer(name, len(data) if not isinstance(data, int) else data)
         self.memory.add_region(name, base, data)
+        self._addresses.clear()
         return base
 
     def address(self, where: str | int) -> int:
-        return self.scalar.address(where)
+        """The address of a data symbol, code label or buffer name (Machine.address),
+        remembered: the harness writes the same variables before every call."""
+        if isinstance(where, int):
+            return where
+        found = self._addresses.get(where)
+        if found is None:
+            found = self._addresses[where] = self.scalar.address(where)
+        return found
 
     def write(self, where: str | int, data: bytes | np.ndarray | np.generic) -> None:
         """Write the same bytes in every lane (a numpy value writes its own bytes)."""

@@ -197,11 +197,13 @@ def _counts(count: np.ndarray, per: int, width: int, dtype) -> np.ndarray:
     return np.repeat(c, per) if per > 1 else c
 
 
-def uniform(count: np.ndarray) -> int | None:
-    """The count when every lane has the same nonzero one (the usual case: a shift by a
-    memory variable), else None (also for 0, which the caller's array path handles)."""
+def uniform(count: int | np.ndarray) -> int | np.ndarray:
+    """The count as one int when every lane has the same (the usual case: a shift by a
+    memory variable), else the per-lane counts."""
+    if isinstance(count, int):
+        return count
     first = count[0]
-    return None if (count != first).any() else int(first)
+    return count if (count != first).any() else int(first)
 
 
 def _logical_shift(ufunc, width: int) -> Callable[[MmxRow], Shift]:
@@ -212,8 +214,7 @@ def _logical_shift(ufunc, width: int) -> Callable[[MmxRow], Shift]:
         a = getattr(d, field)
 
         def op(count: int | np.ndarray) -> None:
-            if not isinstance(count, int):
-                count = uniform(count) or count
+            count = uniform(count)
             if isinstance(count, int):
                 if count >= width:
                     a[...] = 0
@@ -233,8 +234,7 @@ def _arithmetic_shift(width: int) -> Callable[[MmxRow], Shift]:
         a = getattr(d, field)
 
         def op(count: int | np.ndarray) -> None:
-            if not isinstance(count, int):
-                count = uniform(count) or count
+            count = uniform(count)
             if isinstance(count, int):
                 np.right_shift(a, dtype.type(min(count, width - 1)), out=a)
             else:
