@@ -26,6 +26,8 @@ from pentsim.render import command as render_command
 from pentsim.report.data import summaries
 from pentsim.report.schema import report_json
 from pentsim.report.text import summary_text, table_text, timeline_text
+from pentsim.scene import command as scene_command
+from pentsim.scene.chart import add_scene_chart_parser
 from pentsim.timing import MODELS, RULES, Options, time_call
 
 EXIT_USER_ERROR = 2
@@ -273,7 +275,8 @@ def build_parser() -> argparse.ArgumentParser:
     k.set_defaults(handler=_check)
 
     render_command.add_parser(commands)
-    chart_commands.add_parser(commands, add_methods_parser)
+    scene_command.add_parser(commands)
+    chart_commands.add_parser(commands, add_methods_parser, add_scene_chart_parser)
     return parser
 
 

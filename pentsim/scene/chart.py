@@ -1,0 +1,393 @@
+"""`pentsim chart scene`: fps at 233 MHz against the object's screen size, per texture and
+octave count, and the answer to the article's question: how big can a procedurally
+textured object be at 30 fps on a 233 MHz Pentium MMX?
+
+A curve is too many frames to simulate (a 400-pixel cube is about 3 M instructions a
+frame, and a curve has a hundred sizes), so each (texture, octaves) gets a span cost
+model fitted to timed spans, and the sizes are drawn from the geometry alone:
+
+1. Calibrate: draw CALIBRATION_POSES frames of the scene at each CALIBRATION_SIZES object
+   size with the asm, timed on the P55C model as `pentsim scene --sample K` times them
+   (every set-up call and 1 in CALIBRATION_K scene-pass calls; `pentsim.scene.budget`),
+   and check each frame against the twin.
+2. Fit: a scene pass's clocks are a least-squares fit over the timed passes of
+   a + b q + c e + d [e > 0] + f [n = 0], where n is its pixels, q = ceil(n / 4) its
+   groups of four (the octave, texture and lighting loops run over them) and e = n mod 4
+   its end pixels (the Z-buffer's section #4); a set-up call's clocks are s + t r for r
+   records (ten fast_ftol each). These are the loops of the code, not a guess at its
+   shape; the fit's residual is in the CSV.
+3. Predict: for every size on the grid and POSES poses of the turn, rasterise the frame
+   (`pentsim.scene.geometry`, the same spans the asm would draw) and sum the model over
+   its spans and triangles. A curve point is the slowest pose (a frame budget must hold
+   for every frame); the mean pose is in the CSV.
+4. Check: at CHECK_SIZES, draw the slowest pose with the asm and time every call (no
+   sampling), and compare with the prediction (CSV rows `check`, markers on the chart).
+
+The answer for a curve is the largest size on the grid whose slowest frame fits 1/30 s
+(and 1/60 s) at 233 MHz: 7.77 M (3.88 M) clocks of the software thread. Screen 640x480
+by default, the article's resolution; the texture is drawn as `pentsim scene` draws it
+(perspective pass, lighting effect #1, Z-buffer). Deterministic.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pentsim.charts import pyplot
+from pentsim.kernels.tables import tables
+from pentsim.masm.errors import PentsimError
+from pentsim.reference import scene as twin
+from pentsim.render.command import parse_size
+from pentsim.scene import geometry, hardware
+from pentsim.scene.budget import (
+    ARTICLE_MHZ,
+    TARGETS,
+    CallCost,
+    FrameCost,
+    SoftwareTimer,
+    budget_share,
+    fps,
+)
+from pentsim.scene.software import SoftwareThread
+
+SIZE = (640, 480)
+TEXTURES = geometry.TEXTURES
+OCTAVES = (1, 2, 3, 4, 5)
+LIGHTING = 1
+SIZE_STEP = 4
+POSES = 12
+CALIBRATION_SIZES = (64, 160)
+CALIBRATION_POSES = (1,)
+CALIBRATION_K = 4
+CHECK_SIZES = (48, 128)
+CHECK_OCTAVES = 3
+CSV_NAME, PNG_NAME = "scene_chart.csv", "scene_chart.png"
+CSV_COLUMNS = ("kind", "texture", "octaves", "object_size", "pose", "spans", "pixels",
+               "clocks", "clocks_mean", "fps_233", "fps_233_mean", "share_30fps",
+               "share_60fps", "measured_clocks", "error_pct", "note")
+Progress = Callable[[str], None]
+
+
+def features(n: np.ndarray) -> np.ndarray:
+    """The span model's columns for spans of n pixels: 1, groups, end pixels, [e > 0],
+    [n = 0]."""
+    n = np.asarray(n, dtype=np.int64)
+    e = n % 4
+    return np.column_stack([np.ones(len(n)), -(-n // 4), e, e > 0, n == 0]).astype(float)
+
+
+@dataclass(frozen=True)
+class CostModel:
+    """Clocks of a scene pass by its pixels, and of a set-up call by its records."""
+
+    span: np.ndarray  # coefficients of `features`
+    setup: np.ndarray  # s, t
+    residual_pct: float  # RMS of (fit - timed) / timed over the calibration passes
+    samples: int
+
+    def frame_clocks(self, frame: geometry.Frame) -> float:
+        spans = features(frame.lengths()) @ self.span if frame.span_count else 0.0
+        setups = sum(self.setup[0] + self.setup[1] * len(s) for s in frame.spans)
+        return float(np.sum(spans) + setups)
+
+
+def fit(calls: Sequence[CallCost]) -> CostModel:
+    """Least squares over the timed calls (see the module docstring)."""
+    passes = [c for c in calls if c.kind == "span" and c.clocks is not None and not c.cold]
+    setups = [c for c in calls if c.kind == "setup" and c.clocks is not None and not c.cold]
+    if len(passes) < 5 or len(setups) < 2:
+        raise PentsimError("too few timed calls to fit the span cost model",
+                           "calibrate with larger objects or more poses")
+    x = features(np.array([c.pixels for c in passes]))
+    y = np.array([c.clocks for c in passes], dtype=float)
+    span, *_ = np.linalg.lstsq(x, y, rcond=None)
+    r = np.array([c.records for c in setups], dtype=float)
+    s = np.array([c.clocks for c in setups], dtype=float)
+    setup, *_ = np.linalg.lstsq(np.column_stack([np.ones(len(r)), r]), s, rcond=None)
+    residual = float(np.sqrt(np.mean(((x @ span - y) / y) ** 2)))
+    return CostModel(span, setup, 100.0 * residual, len(passes))
+
+
+@dataclass
+class Drawn:
+    """Frames drawn and timed by the asm, and their pixels that differ from the twin."""
+
+    frames: list[FrameCost] = field(default_factory=list)
+    mismatches: int = 0
+
+    @property
+    def calls(self) -> list[CallCost]:
+        return [c for f in self.frames for c in f.calls]
+
+
+def draw_and_time(spec: geometry.SceneSpec, poses: Sequence[int], k: int, check: bool,
+                  progress: Progress | None = None) -> Drawn:
+    """Draw `poses` of `spec` with the asm, timed (1 in k passes; `check`: all as well),
+    each compared with the twin."""
+    cam = geometry.camera(spec)
+    background = hardware.draw(cam, geometry.object_centre(spec, cam))
+    thread = SoftwareThread(spec, trace=True)
+    timer = SoftwareTimer(thread.program, k, check)
+    out = Drawn()
+    for pose in poses:
+        if progress is not None:
+            progress(f"{spec.texture}, {spec.octaves} octaves, {spec.object_size} px, "
+                     f"pose {pose}")
+        work = geometry.frame(spec, pose, cam)
+        screen, zbuf = (a.copy() for a in background)
+        drawn, _ = thread.draw(work, screen, zbuf, timer)
+        twin.draw_spans(work, spec.texture, spec.octaves, spec.lighting, screen, zbuf,
+                        tables("565", spec.seed))
+        out.mismatches += int(np.count_nonzero(drawn != screen))
+    out.frames = timer.frames
+    return out
+
+
+@dataclass(frozen=True)
+class Curve:
+    texture: str
+    octaves: int
+    sizes: np.ndarray
+    worst: np.ndarray  # clocks of the slowest pose per size
+    mean: np.ndarray
+    worst_pose: np.ndarray
+    spans: np.ndarray  # of the slowest pose
+    pixels: np.ndarray  # mean object pixels per frame
+    model: CostModel
+
+    def answer(self, target: float, mhz: float = ARTICLE_MHZ) -> int | None:
+        """The largest size whose slowest frame fits a `target` fps frame at `mhz`."""
+        fits = self.sizes[self.worst <= mhz * 1e6 / target]
+        return int(fits.max()) if len(fits) else None
+
+    @property
+    def label(self) -> str:
+        return f"{self.texture}, {self.octaves} octave{'s' * (self.octaves > 1)}"
+
+
+@dataclass(frozen=True)
+class Check:
+    """A prediction beside the asm's frame with every call timed."""
+
+    texture: str
+    octaves: int
+    size: int
+    pose: int
+    pixels: int
+    predicted: int
+    measured: int
+
+    @property
+    def error_pct(self) -> float:
+        return 100.0 * (self.predicted - self.measured) / self.measured
+
+
+@dataclass(frozen=True)
+class SceneChart:
+    curves: list[Curve]
+    checks: list[Check]
+    mismatches: int
+    width: int
+    height: int
+
+
+def _geometry(width: int, height: int, sizes: Sequence[int], texture: str,
+              poses: int) -> dict[int, list[geometry.Frame]]:
+    out = {}
+    for size in sizes:
+        spec = geometry.SceneSpec(width=width, height=height, frames=poses,
+                                  object_size=size, texture=texture)
+        cam = geometry.camera(spec)
+        out[size] = [geometry.frame(spec, pose, cam) for pose in range(poses)]
+    return out
+
+
+def chart_scene(out: Path, size: tuple[int, int] = SIZE, textures: Sequence[str] = TEXTURES,
+                octaves: Sequence[int] = OCTAVES, sizes: Sequence[int] | None = None,
+                poses: int = POSES, calibration: Sequence[int] = CALIBRATION_SIZES,
+                check_sizes: Sequence[int] = CHECK_SIZES,
+                check_octaves: Sequence[int] = (CHECK_OCTAVES,),
+                progress: Progress | None = None) -> tuple[Path, Path, SceneChart]:
+    """Calibrate, predict and check every curve; write the CSV and the PNG in `out`."""
+    width, height = size
+    largest = geometry.SceneSpec(width=width, height=height).max_object_size
+    grid = list(sizes) if sizes is not None else \
+        list(range(2 * SIZE_STEP, min(largest, height) + 1, SIZE_STEP))
+    curves, checks, mismatches = [], [], 0
+    for texture in textures:
+        frames = _geometry(width, height, grid, texture, poses)
+        for n_oct in octaves:
+            calls: list[CallCost] = []
+            for cal in calibration:
+                spec = geometry.SceneSpec(width=width, height=height, frames=poses,
+                                          object_size=cal, texture=texture, octaves=n_oct,
+                                          lighting=LIGHTING)
+                drawn = draw_and_time(spec, CALIBRATION_POSES, CALIBRATION_K, False,
+                                      progress)
+                calls += drawn.calls
+                mismatches += drawn.mismatches
+            model = fit(calls)
+            curve = _curve(texture, n_oct, frames, model)
+            curves.append(curve)
+            if n_oct in check_octaves:
+                for cs in check_sizes:
+                    check, bad = _check(curve, width, height, cs, poses, progress)
+                    checks.append(check)
+                    mismatches += bad
+    chart = SceneChart(curves, checks, mismatches, width, height)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        csv_path, png_path = out / CSV_NAME, out / PNG_NAME
+        write_csv(chart, csv_path)
+        draw(chart, png_path)
+    except OSError as e:
+        raise PentsimError(f"cannot write in {out}: {e.strerror}") from None
+    return png_path, csv_path, chart
+
+
+def _curve(texture: str, n_oct: int, frames: dict[int, list[geometry.Frame]],
+           model: CostModel) -> Curve:
+    sizes = np.array(sorted(frames))
+    clocks = np.array([[model.frame_clocks(f) for f in frames[s]] for s in sizes])
+    worst_pose = clocks.argmax(axis=1)
+    return Curve(texture, n_oct, sizes, clocks.max(axis=1), clocks.mean(axis=1), worst_pose,
+                 np.array([frames[s][p].span_count for s, p in zip(sizes, worst_pose,
+                                                                  strict=True)]),
+                 np.array([np.mean([f.pixels for f in frames[s]]) for s in sizes]), model)
+
+
+def _check(curve: Curve, width: int, height: int, size: int, poses: int,
+           progress: Progress | None) -> tuple[Check, int]:
+    """Draw the slowest pose at `size` with every call timed; the prediction beside it
+    (and the pixels that differ from the twin)."""
+    spec = geometry.SceneSpec(width=width, height=height, frames=poses, object_size=size,
+                              texture=curve.texture, octaves=curve.octaves,
+                              lighting=LIGHTING)
+    cam = geometry.camera(spec)
+    predicted = [curve.model.frame_clocks(geometry.frame(spec, p, cam)) for p in range(poses)]
+    pose = int(np.argmax(predicted))
+    drawn = draw_and_time(spec, (pose,), 1, False, progress)
+    timed = drawn.frames[0]
+    return Check(curve.texture, curve.octaves, size, pose, timed.pixels,
+                 round(predicted[pose]), timed.clocks), drawn.mismatches
+
+
+def write_csv(chart: SceneChart, path: Path) -> None:
+    with path.open("w", newline="") as fh:
+        out = csv.writer(fh, lineterminator="\n")
+        out.writerow(CSV_COLUMNS)
+        for c in chart.curves:
+            for i, s in enumerate(c.sizes):
+                w = c.worst[i]
+                out.writerow(["curve", c.texture, c.octaves, s, c.worst_pose[i], c.spans[i],
+                              f"{c.pixels[i]:.0f}", f"{w:.0f}", f"{c.mean[i]:.0f}",
+                              f"{fps(w):.2f}", f"{fps(c.mean[i]):.2f}",
+                              f"{budget_share(w, 30):.4f}", f"{budget_share(w, 60):.4f}",
+                              "", "", ""])
+            for t in TARGETS:
+                a = c.answer(t)
+                out.writerow(["answer", c.texture, c.octaves, a if a is not None else "", "",
+                              "", "", "", "", "", "", "", "", "", "",
+                              f"largest object at {t} fps, {ARTICLE_MHZ} MHz (slowest pose)"])
+            m = c.model
+            out.writerow(["model", c.texture, c.octaves, "", "", m.samples, "", "", "", "",
+                          "", "", "", "", f"{m.residual_pct:.2f}",
+                          "span clocks = " + " + ".join(
+                              f"{v:.1f} {name}" for v, name in
+                              zip(m.span, ("", "groups", "end px", "[end px]", "[empty]"),
+                                  strict=True))
+                          + f"; set-up = {m.setup[0]:.1f} + {m.setup[1]:.1f} records"])
+        for k in chart.checks:
+            out.writerow(["check", k.texture, k.octaves, k.size, k.pose, "", k.pixels,
+                          k.predicted, "", "", "", "", "", k.measured, f"{k.error_pct:.2f}",
+                          "prediction vs every call timed"])
+
+
+def draw(chart: SceneChart, path: Path) -> None:
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(10, 6.4))
+    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, max(len(OCTAVES), 1)))
+    styles = {"marble": "-", "wood": "--"}
+    for c in chart.curves:
+        a30, a60 = c.answer(30), c.answer(60)
+        label = f"{c.label}: 30 fps up to {a30 or '-'} px, 60 fps up to {a60 or '-'} px"
+        ax.plot(c.sizes, [fps(w) for w in c.worst], styles[c.texture],
+                color=colours[(c.octaves - 1) % len(colours)], lw=1.6, label=label)
+    for k in chart.checks:
+        ax.plot([k.size], [fps(k.measured)], "o", mfc="none", color="k", ms=7)
+    if chart.checks:
+        ax.plot([], [], "o", mfc="none", color="k", label="checks: the slowest pose drawn, "
+                                                          "every call timed")
+    for t in TARGETS:
+        ax.axhline(t, color="crimson", lw=1, ls=":")
+        ax.text(ax.get_xlim()[0], t, f" {t} fps", color="crimson", va="bottom", fontsize=8)
+    ax.set_yscale("log")
+    ax.set(xlabel=f"object size on a {chart.width}x{chart.height} screen (diameter of its "
+                  "bounding sphere, pixels)",
+           ylabel=f"frames per second at {ARTICLE_MHZ} MHz (slowest pose of the turn)",
+           title="How big can a procedurally textured object be at 30 fps on a "
+                 f"{ARTICLE_MHZ} MHz Pentium MMX?\n(the software thread on pentsim's P55C "
+                 "model: perspective, lighting #1, Z-buffer, fast_ftol set-up)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def answers_text(chart: SceneChart) -> str:
+    lines = [f"How big can a procedurally textured object be at 30 fps on a {ARTICLE_MHZ} MHz "
+             f"Pentium MMX? ({chart.width}x{chart.height}, slowest pose of the turn)"]
+    for c in chart.curves:
+        a30, a60 = c.answer(30), c.answer(60)
+        lines.append(f"  {c.label:<18} 30 fps: up to {a30 or '-'} px   60 fps: up to "
+                     f"{a60 or '-'} px   (fit residual {c.model.residual_pct:.1f}%)")
+    for k in chart.checks:
+        lines.append(f"  check {k.texture}, {k.octaves} octaves, {k.size} px (pose {k.pose}): "
+                     f"predicted {k.predicted:,} clocks, every call timed {k.measured:,} "
+                     f"({k.error_pct:+.1f}%)")
+    return "\n".join(lines)
+
+
+# ---- the command ------------------------------------------------------------------------------
+def _command(args: argparse.Namespace) -> int:
+    def progress(what: str) -> None:
+        print(f"pentsim chart scene: drawing {what}", file=sys.stderr, flush=True)
+
+    png, csv_path, chart = chart_scene(Path(args.out), parse_size(args.size),
+                                       progress=progress)
+    print(answers_text(chart))
+    print(f"wrote {png}")
+    print(f"wrote {csv_path} (the data the chart is drawn from)")
+    if chart.mismatches:
+        print(f"error: {chart.mismatches} pixels differ between the asm and its twin",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+def add_scene_chart_parser(charts: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `scene` under `pentsim chart` (pass this to
+    `pentsim.charts.simulator.add_parser` as one of its `more`)."""
+    p = charts.add_parser(
+        "scene", help="fps at 233 MHz against object size, per texture and octave count",
+        description="For marble and wood with 1-5 octaves, fit the clocks of the scene's "
+                    "span calls on the P55C model from timed frames, predict the slowest "
+                    "frame of a turn for every object size from the geometry, check the "
+                    "prediction against fully timed frames, and chart fps at 233 MHz "
+                    "against object size with the 30 and 60 fps lines and the largest "
+                    "size that fits each. Writes scene_chart.png and the CSV it is drawn "
+                    "from.")
+    p.add_argument("--out", default="docs", metavar="DIR",
+                   help="directory for scene_chart.png and .csv (default docs/)")
+    p.add_argument("--size", default=f"{SIZE[0]}x{SIZE[1]}", metavar="WxH",
+                   help=f"screen (default {SIZE[0]}x{SIZE[1]}, the article's resolution)")
+    p.set_defaults(handler=_command)
+    return p
