@@ -3,7 +3,8 @@ up about it, so that no module compares texture names.
 
 A row (`Texture`) names the asm colour routine of each variant and the coordinates the
 routine takes, the pass entry per mode (`passes.asm`'s flat and perspective passes; the
-every-pixel and division passes of `variants/variants.asm` where they exist), the extra
+every-pixel and division passes of `variants/variants.asm` and the lit, Z-buffered span
+pass of `scene.asm` (`pentsim scene`) where they exist), the extra
 pass arguments that select a variant, the tables its routines read, its exact numpy twin
 and its float ideal, its octave count and view, and whether the article's clock table
 measures it. The harness (`KernelMachine.pass_span`), the twins (`Scene.kind` hands the
@@ -26,9 +27,10 @@ from pentsim.masm.errors import PentsimError, did_you_mean
 from pentsim.reference import textures as twins
 from pentsim.reference.textures import Ideal, Twin
 
-# The pass modes: passes.asm's Listing 1 and 2 passes and their ddu/ddv forms, and the
-# method variants of variants.asm (turbulence at every pixel; x87 division per pixel).
-FLAT, PERSPECTIVE, EVERY, DIVIDE = "flat", "perspective", "every", "divide"
+# The pass modes: passes.asm's Listing 1 and 2 passes and their ddu/ddv forms, the
+# method variants of variants.asm (turbulence at every pixel; x87 division per pixel),
+# and scene.asm's span pass (perspective, lighting, Z-buffer) of the mixed-rendering scene.
+FLAT, PERSPECTIVE, EVERY, DIVIDE, SCENE = "flat", "perspective", "every", "divide", "scene"
 REQUIRED_MODES = (FLAT, PERSPECTIVE)
 COORDS = ("u", "v", "du", "dv")  # what a colour routine may take before alignPixNum
 
@@ -150,12 +152,12 @@ register(Texture(
     (Variant("linear", "SIMD_Wood_Linear", (1,), "linear radius"),
      Variant("sqrt", "SIMD_Wood_Sqrt", (0,), "sqrt radius")),
     {FLAT: "woodPassMMX", PERSPECTIVE: "woodPassPerspMMX", EVERY: "woodPassEveryMMX",
-     DIVIDE: "woodPassDivideMMX"},
+     DIVIDE: "woodPassDivideMMX", SCENE: "woodScenePassMMX"},
     COORDS, ("woodTable", "sqrtTable"), twins.wood, twins.wood_ideal,
     view_texels=2.0, clocked=True))  # about 14 rings from the centre to a corner
 register(Texture(
     "marble", (Variant("", "SIMD_Marble"),),
     {FLAT: "marblePassMMX", PERSPECTIVE: "marblePassPerspMMX", EVERY: "marblePassEveryMMX",
-     DIVIDE: "marblePassDivideMMX"},
+     DIVIDE: "marblePassDivideMMX", SCENE: "marbleScenePassMMX"},
     ("u", "du"), ("MarbleTable",), twins.marble_twin, twins.marble_ideal,
     clocked=True))  # four stripes across

@@ -1,13 +1,16 @@
-"""Twin of the software thread (`asm/kernels/scene.asm`): the whole frame, span by span.
+"""Twin of the software thread (`asm/kernels/scene.asm`): a frame's spans, one by one.
 
-The twin starts from the same hardware frame (`pentsim.scene.hardware`) and the same
-spans with the same float set-up (`pentsim.scene.geometry`), and computes each span as
-the asm does, with the reference functions of the routines the scene pass calls:
+The caller (`pentsim.scene.twin`) hands it the same hardware frame and the same spans
+with the same float set-up the asm gets (`pentsim.scene.geometry`: arrays with fields y,
+x0, n and the ten REAL4 `floats`), and the texture's colour twin from the registry row
+(`pentsim.reference.textures.Twin`); each span is computed as the asm does, with the
+reference functions of the routines the scene pass calls:
 
   sceneSetup      `ftol.fast_ftol` of each REAL4 (FLD / FISTP, round to nearest even)
   perspSetup      `perspective.pair_sequence` (uv_out)
   SIMD_Octave_UV  `noise.simd_octave_uv`, then pixel 0 = pixel 1
-  SIMD_*_UV       `textures.table_coords` and `textures.marble` / `textures.wood`
+  SIMD_*_UV       `textures.table_coords`, then the colour twin (`textures.marble_twin`,
+                  `textures.wood`)
   SIMD_Light      `light` below
   scanlineOut     `zbuffer.scanline` (the article's Z-buffer sections #1-#4)
 
@@ -20,12 +23,14 @@ and clamped. Ka and Kds are `pentsim.reference.lighting`'s, in Q8; the harness w
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 
 from pentsim.kernels import tables as tab
 from pentsim.reference import ftol, lighting, noise, perspective, textures, zbuffer
 from pentsim.reference.lanes import pmulhw, psrlw, s16, u16
-from pentsim.scene import geometry, hardware
+from pentsim.reference.textures import Twin
 
 KA_Q8 = round(lighting.KA * 256)
 KDS_Q8 = round(lighting.KDS * 256)
@@ -62,7 +67,7 @@ def span_ints(span: np.void) -> np.ndarray:
     return ftol.fast_ftol(span["floats"]).astype(np.int64)
 
 
-def span_colours(span: np.void, texture: str, octaves: int, effect: int,
+def span_colours(span: np.void, colour: Twin, variant: str, octaves: int, effect: int,
                  t: tab.Tables) -> np.ndarray:
     """The Num_Pix colours a scene pass hands to scanlineOut."""
     n = int(span["n"])
@@ -75,35 +80,22 @@ def span_colours(span: np.void, texture: str, octaves: int, effect: int,
     pu, pv = pu.astype(np.int64), pv.astype(np.int64)
     turb = noise.simd_octave_uv(t, pu, pv, octaves).astype(np.int64)
     turb[0] = turb[1]
-    cu = textures.table_coords(pu)
-    if texture == "marble":
-        colours = textures.marble(cu, turb, t)
-    else:
-        colours = textures.wood(cu, textures.table_coords(pv), turb, "sqrt", t)
+    colours = colour(textures.table_coords(pu), textures.table_coords(pv), turb, variant, t)
     if effect:
         colours = light(colours, colours if effect == 1 else turb, spec, dspec, effect)
     return np.asarray(colours, dtype=np.uint16)[:n]
 
 
-def draw_spans(frame: geometry.Frame, texture: str, octaves: int, effect: int,
-               screen: np.ndarray, zbuf: np.ndarray, t: tab.Tables) -> None:
-    """Merge every span of `frame` into `screen` and `zbuf` (in place), in order."""
-    for spans in frame.spans:
-        for span in spans:
+def draw_spans(spans: Iterable[np.ndarray], colour: Twin, variant: str, octaves: int,
+               effect: int, screen: np.ndarray, zbuf: np.ndarray, t: tab.Tables) -> None:
+    """Merge every span (one array per triangle, in drawing order) into `screen` and
+    `zbuf`, in place."""
+    for triangle in spans:
+        for span in triangle:
             n = int(span["n"])
-            colours = span_colours(span, texture, octaves, effect, t)
+            colours = span_colours(span, colour, variant, octaves, effect, t)
             y, x0 = int(span["y"]), int(span["x0"])
             at = (y, slice(x0, x0 + n))
             z, dz = (int(x) for x in span_ints(span)[6:8])
             merged = zbuffer.scanline(z, dz, colours, screen[at], zbuf[at])
             screen[at], zbuf[at] = merged.screen, merged.zbuf
-
-
-def render(spec: geometry.SceneSpec, index: int) -> tuple[np.ndarray, np.ndarray]:
-    """Frame `index` of the scene as the asm draws it: (pixels (H, W) uint16 RGB565,
-    Z-buffer (H, W) int16), from the hardware thread's frame."""
-    cam = geometry.camera(spec)
-    screen, zbuf = hardware.draw(cam, geometry.object_centre(spec, cam))
-    draw_spans(geometry.frame(spec, index, cam), spec.texture, spec.octaves, spec.lighting,
-               screen, zbuf, tab.tables("565", spec.seed))
-    return screen, zbuf

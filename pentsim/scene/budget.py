@@ -26,7 +26,8 @@ previous triangle's EMMS (38 and 58 clocks per triangle, next to a few thousand 
 The breakdown by routine charges each clock of a timed call to the routine of the
 instruction that issued in it (from one issue to the next: a stall is charged to the
 instruction before the one that waited, so a few clocks move across routine boundaries).
-Routines: SIMD_Octave_UV (octave, all octaves), the _UV texture routine, perspSetup and
+Routines: SIMD_Octave_UV (octave, all octaves), the _UV texture routines of the registry's
+textures, perspSetup and
 perspective_setup.asm, scanlineOut (the Z-buffer template), SIMD_Light and, for effect
 #2, the memcpy16 that saves the turbulence (lighting), sceneSetup and _fast_ftol (ftol),
 and the passes' own code (calls, passBegin's memset). Untimed calls are shared out in
@@ -41,6 +42,7 @@ from fractions import Fraction
 import numpy as np
 
 from pentsim.exec.machine import CallResult
+from pentsim.kernels import registry
 from pentsim.masm import Program
 from pentsim.render.sampling import warm_data_cache
 from pentsim.scene.geometry import Frame
@@ -54,7 +56,7 @@ ROUTINES = ("octave", "texture", "perspective set-up", "Z-buffer", "lighting", "
             "pass")
 ROUTINE_LABELS = {
     "octave": "SIMD_Octave_UV (all octaves)",
-    "texture": "texture (SIMD_{tex}_UV)",
+    "texture": "texture ({tex})",
     "perspective set-up": "perspective set-up (perspSetup, perspective_setup)",
     "Z-buffer": "Z-buffer (scanlineOut: the article's sections #1-#4)",
     "lighting": "lighting (SIMD_Light{copy})",
@@ -63,8 +65,7 @@ ROUTINE_LABELS = {
 }
 PROC_ROUTINE = {
     "simd_octave_uv": "octave",
-    "simd_marble_uv": "texture", "simd_wood_sqrt_uv": "texture",
-    "simd_wood_linear_uv": "texture",
+    **{f"{v.routine.lower()}_uv": "texture" for row in registry.rows() for v in row.variants},
     "perspsetup": "perspective set-up", "perspective_setup": "perspective set-up",
     "scanlineout": "Z-buffer",
     "simd_light": "lighting", "memcpy16": "lighting",
@@ -281,8 +282,7 @@ class RuleTable:
         self.texture: dict[int, int] = {}
         m = thread.machine
         self._turb, self._uv = m.address("turbulenceBuf"), m.address("uv_out")
-        self._tex = {"marble": "SIMD_Marble_UV", "wood": "SIMD_Wood_Sqrt_UV"}[
-            thread.spec.texture]
+        self._tex = thread.spec.colour_routine
 
     def _warm(self, entry: str, args: list[int], words: np.ndarray) -> int:
         model = make_model(MODEL, self.thread.program, self.options)
@@ -334,10 +334,9 @@ def how_timed(k: int, checked: bool) -> str:
                    else "")
 
 
-def routine_labels(texture: str, effect: int) -> list[str]:
-    tex = "Marble" if texture == "marble" else "Wood_Sqrt"
+def routine_labels(colour_routine: str, effect: int) -> list[str]:
     copy = " and the turbulence copy" if effect == 2 else ""
-    return [ROUTINE_LABELS[r].format(tex=tex, copy=copy) for r in ROUTINES]
+    return [ROUTINE_LABELS[r].format(tex=colour_routine, copy=copy) for r in ROUTINES]
 
 
 __all__ = ["ARTICLE_MHZ", "MODEL", "ROUTINES", "TARGETS", "Budget", "CallCost", "FrameCost",

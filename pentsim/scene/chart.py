@@ -20,8 +20,10 @@ model fitted to timed spans, and the sizes are drawn from the geometry alone:
    (`pentsim.scene.geometry`, the same spans the asm would draw) and sum the model over
    its spans and triangles. A curve point is the slowest pose (a frame budget must hold
    for every frame); the mean pose is in the CSV.
-4. Check: at CHECK_SIZES, draw the slowest pose with the asm and time every call (no
-   sampling), and compare with the prediction (CSV rows `check`, markers on the chart).
+4. Check: for the CHECKS (texture, octaves, size) of the curves drawn, among them one
+   near marble's 30 fps answer, draw the slowest pose with the asm and time every call
+   (no sampling), and compare with the prediction (CSV rows `check`, markers on the
+   chart).
 
 The answer for a curve is the largest size on the grid whose slowest frame fits 1/30 s
 (and 1/60 s) at 233 MHz: 7.77 M (3.88 M) clocks of the software thread. Screen 640x480
@@ -41,11 +43,9 @@ from pathlib import Path
 import numpy as np
 
 from pentsim.charts import pyplot
-from pentsim.kernels.tables import tables
 from pentsim.masm.errors import PentsimError
-from pentsim.reference import scene as twin
-from pentsim.render.command import parse_size
-from pentsim.scene import geometry, hardware
+from pentsim.render.command import MAX_OCTAVES, parse_size
+from pentsim.scene import geometry, hardware, twin
 from pentsim.scene.budget import (
     ARTICLE_MHZ,
     TARGETS,
@@ -58,7 +58,7 @@ from pentsim.scene.budget import (
 from pentsim.scene.software import SoftwareThread
 
 SIZE = (640, 480)
-TEXTURES = geometry.TEXTURES
+TEXTURES = geometry.textures()
 OCTAVES = (1, 2, 3, 4, 5)
 LIGHTING = 1
 SIZE_STEP = 4
@@ -66,8 +66,8 @@ POSES = 12
 CALIBRATION_SIZES = (64, 160)
 CALIBRATION_POSES = (1,)
 CALIBRATION_K = 4
-CHECK_SIZES = (48, 128)
-CHECK_OCTAVES = 3
+CHECKS = (("marble", 3, 48), ("marble", 3, 128), ("marble", 3, 304), ("wood", 3, 48),
+          ("wood", 3, 128))
 CSV_NAME, PNG_NAME = "scene_chart.csv", "scene_chart.png"
 CSV_COLUMNS = ("kind", "texture", "octaves", "object_size", "pose", "spans", "pixels",
                "clocks", "clocks_mean", "fps_233", "fps_233_mean", "share_30fps",
@@ -143,8 +143,7 @@ def draw_and_time(spec: geometry.SceneSpec, poses: Sequence[int], k: int, check:
         work = geometry.frame(spec, pose, cam)
         screen, zbuf = (a.copy() for a in background)
         drawn, _ = thread.draw(work, screen, zbuf, timer)
-        twin.draw_spans(work, spec.texture, spec.octaves, spec.lighting, screen, zbuf,
-                        tables("565", spec.seed))
+        twin.draw(spec, work, screen, zbuf)
         out.mismatches += int(np.count_nonzero(drawn != screen))
     out.frames = timer.frames
     return out
@@ -211,13 +210,16 @@ def _geometry(width: int, height: int, sizes: Sequence[int], texture: str,
 
 def chart_scene(out: Path, size: tuple[int, int] = SIZE, textures: Sequence[str] = TEXTURES,
                 octaves: Sequence[int] = OCTAVES, sizes: Sequence[int] | None = None,
-                poses: int = POSES, calibration: Sequence[int] = CALIBRATION_SIZES,
-                check_sizes: Sequence[int] = CHECK_SIZES,
-                check_octaves: Sequence[int] = (CHECK_OCTAVES,),
+                poses: int = POSES, calibration: Sequence[int] | None = None,
+                checks: Sequence[tuple[str, int, int]] | None = None,
                 progress: Progress | None = None) -> tuple[Path, Path, SceneChart]:
-    """Calibrate, predict and check every curve; write the CSV and the PNG in `out`."""
+    """Calibrate, predict and check every curve; write the CSV and the PNG in `out`.
+    `calibration` and `checks` default to CALIBRATION_SIZES and CHECKS (a check runs if
+    its curve is drawn and its size fits)."""
     width, height = size
-    largest = geometry.SceneSpec(width=width, height=height).max_object_size
+    calibration = calibration or CALIBRATION_SIZES
+    checks_asked = CHECKS if checks is None else checks
+    largest = geometry.max_object_size(width)
     grid = list(sizes) if sizes is not None else \
         list(range(2 * SIZE_STEP, min(largest, height) + 1, SIZE_STEP))
     curves, checks, mismatches = [], [], 0
@@ -236,8 +238,8 @@ def chart_scene(out: Path, size: tuple[int, int] = SIZE, textures: Sequence[str]
             model = fit(calls)
             curve = _curve(texture, n_oct, frames, model)
             curves.append(curve)
-            if n_oct in check_octaves:
-                for cs in check_sizes:
+            for cs in (s for t, o, s in checks_asked if (t, o) == (texture, n_oct)):
+                if cs <= largest:
                     check, bad = _check(curve, width, height, cs, poses, progress)
                     checks.append(check)
                     mismatches += bad
@@ -314,12 +316,18 @@ def draw(chart: SceneChart, path: Path) -> None:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(10, 6.4))
     colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, max(len(OCTAVES), 1)))
-    styles = {"marble": "-", "wood": "--"}
+    styles = dict(zip(dict.fromkeys(c.texture for c in chart.curves),
+                      ("-", "--", ":", "-."), strict=False))
     for c in chart.curves:
         a30, a60 = c.answer(30), c.answer(60)
         label = f"{c.label}: 30 fps up to {a30 or '-'} px, 60 fps up to {a60 or '-'} px"
-        ax.plot(c.sizes, [fps(w) for w in c.worst], styles[c.texture],
-                color=colours[(c.octaves - 1) % len(colours)], lw=1.6, label=label)
+        colour = colours[(c.octaves - 1) % len(colours)]
+        ax.plot(c.sizes, [fps(w) for w in c.worst], styles[c.texture], color=colour,
+                lw=1.6, label=label)
+        for a in (a30, a60):
+            if a is not None:
+                ax.plot([a], [fps(c.worst[c.sizes == a][0])], "|", color=colour, ms=9,
+                        mew=1.5)
     for k in chart.checks:
         ax.plot([k.size], [fps(k.measured)], "o", mfc="none", color="k", ms=7)
     if chart.checks:
@@ -362,6 +370,8 @@ def _command(args: argparse.Namespace) -> int:
         print(f"pentsim chart scene: drawing {what}", file=sys.stderr, flush=True)
 
     png, csv_path, chart = chart_scene(Path(args.out), parse_size(args.size),
+                                       _textures(args.textures), _octaves(args.octaves),
+                                       poses=_whole(args.poses, "--poses", 1, 360),
                                        progress=progress)
     print(answers_text(chart))
     print(f"wrote {png}")
@@ -371,6 +381,29 @@ def _command(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 1
     return 0
+
+
+def _textures(text: str) -> tuple[str, ...]:
+    names = tuple(t.strip().lower() for t in text.split(",") if t.strip())
+    bad = [t for t in names if t not in TEXTURES]
+    if bad or not names:
+        raise PentsimError(f"--textures {text!r}: a comma-separated list of "
+                           f"{', '.join(TEXTURES)}")
+    return names
+
+
+def _octaves(text: str) -> tuple[int, ...]:
+    parts = [t.strip() for t in text.split(",") if t.strip()]
+    if not parts or not all(p.isdigit() and 1 <= int(p) <= MAX_OCTAVES for p in parts):
+        raise PentsimError(f"--octaves {text!r}: a comma-separated list of octave counts "
+                           f"1..{MAX_OCTAVES}")
+    return tuple(int(p) for p in parts)
+
+
+def _whole(text: str, option: str, low: int, high: int) -> int:
+    if not text.strip().isdigit() or not low <= int(text) <= high:
+        raise PentsimError(f"{option} {text!r}: a whole number {low}..{high}")
+    return int(text)
 
 
 def add_scene_chart_parser(charts: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -389,5 +422,11 @@ def add_scene_chart_parser(charts: argparse._SubParsersAction) -> argparse.Argum
                    help="directory for scene_chart.png and .csv (default docs/)")
     p.add_argument("--size", default=f"{SIZE[0]}x{SIZE[1]}", metavar="WxH",
                    help=f"screen (default {SIZE[0]}x{SIZE[1]}, the article's resolution)")
+    p.add_argument("--textures", default=",".join(TEXTURES), metavar="LIST",
+                   help=f"textures to draw (default {','.join(TEXTURES)})")
+    p.add_argument("--octaves", default=",".join(map(str, OCTAVES)), metavar="LIST",
+                   help=f"octave counts to draw (default {','.join(map(str, OCTAVES))})")
+    p.add_argument("--poses", default=str(POSES), metavar="N",
+                   help=f"poses of the turn per size; a point is the slowest (default {POSES})")
     p.set_defaults(handler=_command)
     return p

@@ -19,13 +19,11 @@ from typing import TextIO
 
 import numpy as np
 
-from pentsim.kernels.tables import tables
 from pentsim.masm.errors import PentsimError, did_you_mean
-from pentsim.reference import scene as twin
 from pentsim.render.command import parse_octaves, parse_size
 from pentsim.render.image import to_rgb888
 from pentsim.render.sampling import AUTO_CHECK_PIXELS, parse_sample
-from pentsim.scene import animation, geometry, hardware
+from pentsim.scene import animation, geometry, hardware, twin
 from pentsim.scene.budget import (
     ARTICLE_MHZ,
     ROUTINES,
@@ -67,7 +65,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="the object's screen size: diameter of its bounding sphere in "
                         f"pixels (default {geometry.DEFAULT_OBJECT})")
     p.add_argument("--texture", default="marble", metavar="TEXTURE",
-                   help="marble (default) or wood")
+                   help="marble (default) or wood (the registry's textures with a scene "
+                        "pass)")
     p.add_argument("--octaves", default="3", metavar="N",
                    help="octaves of noise (default 3)")
     p.add_argument("--lighting", default=DEFAULT_LIGHTING, choices=("none", "1", "2"),
@@ -105,10 +104,10 @@ def _whole(text: str, option: str, low: int, high: int) -> int:
 def spec_from_args(args: argparse.Namespace) -> geometry.SceneSpec:
     """The SceneSpec the options describe; a bad option is a PentsimError."""
     texture = args.texture.lower()
-    if texture not in geometry.TEXTURES:
-        raise PentsimError(f"unknown texture {args.texture!r}",
-                           did_you_mean(texture, geometry.TEXTURES)
-                           or "textures: " + ", ".join(geometry.TEXTURES))
+    if texture not in geometry.textures():
+        raise PentsimError(f"unknown texture {args.texture!r} for the scene",
+                           did_you_mean(texture, geometry.textures())
+                           or "scene textures: " + ", ".join(geometry.textures()))
     width, height = parse_size(args.size)
     if width < 4:
         raise PentsimError(f"--size {args.size}: at least 4 pixels wide")
@@ -199,7 +198,6 @@ def render_scene(spec: geometry.SceneSpec, k: int = DEFAULT_SAMPLE, check: bool 
     thread = SoftwareThread(spec, trace=True)
     timer = SoftwareTimer(thread.program, k, check)
     rules = RuleTable(SoftwareThread(spec, thread.program, trace=True)) if rule else None
-    twin_tables = tables("565", spec.seed)
     frames, mismatches, rule_rows, pixels = [], [], [], []
     start = time.perf_counter()
     for index in range(spec.frames):
@@ -211,8 +209,7 @@ def render_scene(spec: geometry.SceneSpec, k: int = DEFAULT_SAMPLE, check: bool 
                 progress.update(index, done / total)
 
         drawn, _ = thread.draw(work, screen, zbuf, timer, tick)
-        twin.draw_spans(work, spec.texture, spec.octaves, spec.lighting, screen, zbuf,
-                        twin_tables)
+        twin.draw(spec, work, screen, zbuf)
         frames.append(drawn)
         mismatches.append(int(np.count_nonzero(drawn != screen)))
         pixels.append(work.pixels)
@@ -321,7 +318,7 @@ def routine_table(done: SceneRun) -> str:
     per_frame = b.routines()
     total = per_frame.sum()
     px = sum(done.pixels) / len(done.pixels)
-    labels = routine_labels(spec.texture, spec.lighting)
+    labels = routine_labels(spec.colour_routine, spec.lighting)
     width = max(len(x) for x in labels) + 2
     lines = ["clocks by routine (mean per frame; see pentsim/scene/budget.py for how they "
              "are charged)",
@@ -347,7 +344,7 @@ def rule_text(done: SceneRun) -> str:
     parts = b.routines()
     measured_tex = parts[ROUTINES.index("octave")] + parts[ROUTINES.index("texture")]
     rest = parts.sum() - measured_tex
-    tex = "SIMD_Marble_UV" if spec.texture == "marble" else "SIMD_Wood_Sqrt_UV"
+    tex = spec.colour_routine
     return "\n".join([
         "the article's additive rule (octave clocks x octaves + texture clocks; each term "
         "per span length,",

@@ -52,11 +52,11 @@ from functools import cached_property
 
 import numpy as np
 
+from pentsim.kernels import registry
 from pentsim.kernels.scene import PERSPECTIVE_SPAN
 from pentsim.kernels.tables import SEED
 from pentsim.reference.lighting import SPEC_EXPONENT
 
-TEXTURES = ("marble", "wood")
 EFFECTS = (0, 1, 2)  # 0: no lighting; 1, 2: the article's effects #1 and #2
 SPAN = PERSPECTIVE_SPAN  # pixels per span (a perspective pass's re-set-up distance)
 FOV_DEGREES = 60.0  # horizontal field of view
@@ -67,7 +67,8 @@ FAR_FACTOR = 200.0  # far = 200 d
 AXIS = np.array([0.35, 1.0, 0.25]) / np.linalg.norm([0.35, 1.0, 0.25])  # of the turn
 TILT = (0.45, 0.3)  # radians about x, then z: the cube's pose at frame 0 (no face on)
 LIGHT = np.array([-0.45, 0.8, -0.55]) / np.linalg.norm([-0.45, 0.8, -0.55])  # to the light
-TEXELS_PER_FACE = {"marble": 2.0, "wood": 0.8}  # the texture's extent across one face
+FACE_SHARE = 0.5  # a face spans this share of the texture's render view (its view_texels)
+FACE_ORIGINS = (0.0, 8.0)  # faces start at seeded texel offsets in this range
 UV_ONE, Z_ONE, SPEC_ONE = 1 << 22, 1 << 16, 1 << 14  # the asm's fixed-point units
 SPAN_FIELDS = ("u", "v", "du", "dv", "ddu", "ddv", "z", "dz", "spec", "dspec")
 FIELD_UNITS = (UV_ONE,) * 6 + (Z_ONE,) * 2 + (SPEC_ONE,) * 2
@@ -84,6 +85,22 @@ SPAN_DTYPE = np.dtype([("y", np.int32), ("x0", np.int32), ("n", np.int32),
                        ("floats", np.float32, (len(SPAN_FIELDS),))])
 
 
+def textures() -> tuple[str, ...]:
+    """The registry's textures that have a scene pass (scene.asm)."""
+    return tuple(r.name for r in registry.rows() if registry.SCENE in r.passes)
+
+
+def focal_length(width: int) -> float:
+    """The focal length in pixels of a FOV_DEGREES horizontal field of view."""
+    return width / 2 / np.tan(np.radians(FOV_DEGREES) / 2)
+
+
+def max_object_size(width: int) -> int:
+    """The largest object (screen diameter, pixels) whose nearest point stays 1.5 radii
+    in front of the camera (d >= 2.5 R)."""
+    return int(2 * focal_length(width) * RADIUS / np.sqrt(2.5 ** 2 - 1))
+
+
 @dataclass(frozen=True)
 class SceneSpec:
     """What `pentsim scene` draws: size, object, texture, lighting, animation."""
@@ -92,7 +109,8 @@ class SceneSpec:
     height: int = 240
     frames: int = 24
     object_size: int = DEFAULT_OBJECT  # screen diameter of the bounding sphere, pixels
-    texture: str = "marble"
+    texture: str = "marble"  # a registry texture with a scene pass (`textures()`)
+    variant: str = "sqrt"  # for a texture with variants (wood); others ignore it
     octaves: int = 3
     lighting: int = 2  # 0, 1 or 2
     seed: int = SEED  # the noise lattice and the faces' texture offsets
@@ -100,8 +118,12 @@ class SceneSpec:
     offset: tuple[float, float] = (0.0, 0.0)  # the centre on screen, in half-sizes
 
     def __post_init__(self) -> None:
-        if self.texture not in TEXTURES:
-            raise ValueError(f"texture {self.texture!r}: expected one of {', '.join(TEXTURES)}")
+        if self.texture not in textures():
+            raise ValueError(f"texture {self.texture!r}: expected one of "
+                             f"{', '.join(textures())}")
+        variants = self.kind.variant_names
+        if variants and self.variant not in variants:
+            raise ValueError(f"variant {self.variant!r}: expected one of {', '.join(variants)}")
         if not (4 <= self.width <= MAX_SIZE and 1 <= self.height <= MAX_SIZE):
             raise ValueError(f"size {self.width}x{self.height}: width 4..{MAX_SIZE}, height "
                              f"1..{MAX_SIZE}")
@@ -117,14 +139,32 @@ class SceneSpec:
                              "bigger object would reach the camera)")
 
     @property
+    def kind(self) -> registry.Texture:
+        """The texture's registry row: its scene pass, colour routine and twin."""
+        return registry.texture(self.texture)
+
+    @property
+    def pass_entry(self) -> str:
+        """scene.asm's span pass for the texture."""
+        return self.kind.passes[registry.SCENE]
+
+    @property
+    def pass_args(self) -> tuple[int, ...]:
+        """What the pass takes after its record, octaves and effect (wood: linear)."""
+        return self.kind.variant(self.variant).pass_args
+
+    @property
+    def colour_routine(self) -> str:
+        """The colour routine the scene pass calls: the variant's _UV (perspective) form."""
+        return self.kind.variant(self.variant).routine + "_UV"
+
+    @property
     def focal(self) -> float:
-        return self.width / 2 / np.tan(np.radians(FOV_DEGREES) / 2)
+        return focal_length(self.width)
 
     @property
     def max_object_size(self) -> int:
-        """The largest object whose nearest point stays 1.5 radii in front of the camera
-        (d >= 2.5 R)."""
-        return int(2 * self.focal * RADIUS / np.sqrt(2.5 ** 2 - 1))
+        return max_object_size(self.width)
 
     @property
     def distance(self) -> float:
@@ -203,18 +243,14 @@ def orientation(spec: SceneSpec, frame: int) -> np.ndarray:
 
 
 def face_uv(spec: SceneSpec) -> np.ndarray:
-    """Texel coordinates (6 faces, 4 corners, 2) of the faces: each face spans
-    TEXELS_PER_FACE texels (two marble veins, about eight wood rings from the centre to
-    an edge); marble faces start at seeded offsets (different veins on every face), wood
-    faces are centred near the rings' axis (an end-grain look)."""
+    """Texel coordinates (6 faces, 4 corners, 2) of the faces: each face spans FACE_SHARE
+    of the texture's render view (two marble veins; ten wood rings) from a seeded origin
+    in FACE_ORIGINS, so every face shows a different part of the texture (for wood mostly
+    side grain, the rings' centre being off the face)."""
     rng = np.random.default_rng(spec.seed)
-    extent = TEXELS_PER_FACE[spec.texture]
-    st = np.array(FACE_ST) * extent
-    if spec.texture == "marble":
-        origin = rng.uniform(0.0, 8.0, (len(FACES), 1, 2))
-    else:
-        origin = rng.uniform(-0.1, 0.1, (len(FACES), 1, 2)) - extent / 2
-    return origin + st[None]
+    extent = FACE_SHARE * spec.kind.view_texels
+    origin = rng.uniform(*FACE_ORIGINS, (len(FACES), 1, 2))
+    return origin + np.array(FACE_ST)[None] * extent
 
 
 @dataclass(frozen=True)

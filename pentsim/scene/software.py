@@ -34,7 +34,6 @@ from pentsim.scene.geometry import SPAN, SPAN_FIELDS, Frame, SceneSpec
 
 SCENE_LISTING = "kernels/scene.asm"
 SETUP = "sceneSetup"
-PASSES = {"marble": "marbleScenePassMMX", "wood": "woodScenePassMMX"}
 FORMAT = "565"  # SIMD_Light unpacks RGB565
 
 
@@ -99,7 +98,6 @@ class SoftwareThread:
         self.zbuf = self.machine.add_buffer("frameZ", 2 * pixels)
         most = spec.height * (-(-spec.width // SPAN))  # spans one triangle can have
         self.records = self.machine.add_buffer("spanRecords", self.layout.size * most)
-        self.pass_entry = PASSES[spec.texture]
         self.steps = 0
 
     def _call(self, entry: str, args: list[int]) -> CallResult:
@@ -128,7 +126,7 @@ class SoftwareThread:
         self.machine.write(self.zbuf, np.ascontiguousarray(zbuf, dtype=np.int16))
         if observer is not None:
             observer.begin_frame(frame)
-        tail = [0] if spec.texture == "wood" else []  # woodScenePassMMX: linear = 0 (sqrt)
+        entry, tail = spec.pass_entry, list(spec.pass_args)
         done = 0
         for spans in frame.spans:
             self.machine.write(self.records, self.records_of(spans))
@@ -137,8 +135,7 @@ class SoftwareThread:
                 observer.setup(result, len(spans))
             for i, n in enumerate(spans["n"].tolist()):
                 record = self.records + i * self.layout.size
-                result = self._call(self.pass_entry,
-                                    [record, spec.octaves, spec.lighting, *tail])
+                result = self._call(entry, [record, spec.octaves, spec.lighting, *tail])
                 if observer is not None:
                     observer.span(result, n)
                 done += 1

@@ -23,6 +23,7 @@ from pentsim.kernels.scene import Scene
 from pentsim.masm.errors import PentsimError
 from pentsim.reference import textures as tx
 from pentsim.render import command
+from pentsim.scene.software import load_scene
 
 GREY = registry.Texture(
     "grey", (registry.Variant("", "SIMD_Gray"),),
@@ -91,9 +92,11 @@ def test_the_render_command_lists_the_registry():
 
 def test_every_row_names_what_the_asm_has():
     passes, variants = load_passes().symbols, variants_program().symbols
+    scene = load_scene().symbols  # scene.asm: the mixed-rendering scene's span passes
     for row in registry.rows():
         for mode, entry in row.passes.items():
-            program = passes if mode in registry.REQUIRED_MODES else variants
+            program = passes if mode in registry.REQUIRED_MODES else \
+                scene if mode == registry.SCENE else variants
             assert program[entry].kind == "code", (row.name, entry)
         for v in row.variants:
             assert passes[v.routine].kind == "code", (row.name, v.routine)

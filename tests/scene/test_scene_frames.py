@@ -8,8 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pentsim.reference import scene as twin
-from pentsim.scene import geometry, hardware
+from pentsim.scene import geometry, hardware, twin
 from pentsim.scene.software import SoftwareThread
 
 from .scenes import ray_cast, small
