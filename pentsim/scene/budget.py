@@ -17,11 +17,15 @@ full timing would have there. A frame's estimate is its timed calls' clocks plus
 untimed calls' instructions (known exactly: every call runs) times the clocks per
 instruction of its timed pass calls (the run's first, cold call excluded when others
 exist). With K = 1 every call is timed and the estimate is the model's measurement. The
-error of K > 1 is measured by a second model that times every call (`check`); it costs
-what the sampling saves. The model starts each call with an empty pipeline, so nothing
-carries from one call to the next but caches and the BTB: the x87 -> MMX switch inside a
-triangle (set-up, then spans) is not charged, nor the first x87 instruction after the
-previous triangle's EMMS (38 and 58 clocks per triangle, next to a few thousand per span).
+error of K > 1 is measured by a second model that times every call of the first
+`check_frames` frames (`pentsim scene` checks the first frame, or all with
+--check-sample); on the frames it checks it costs what the sampling saves.
+
+The model starts each call with an empty pipeline, so nothing carries from one call to
+the next but caches and the BTB: the x87 -> MMX switch inside a triangle (its set-up
+call, then its span calls) is not charged, nor the first x87 instruction after the
+previous triangle's EMMS (38 and 58 clocks per triangle, some 600 a frame, next to a
+few thousand per span).
 
 The breakdown by routine charges each clock of a timed call to the routine of the
 instruction that issued in it (from one issue to the next: a stall is charged to the
@@ -177,23 +181,21 @@ class FrameCost:
 class SoftwareTimer:
     """Times the software thread's calls on the P55C model as `SoftwareThread.draw`
     makes them (it is the draw's observer). `k`: time every k-th scene-pass call (1:
-    all); `check`: also time every call with a second model, to measure the error."""
+    all); `check_frames`: also time every call of the first so many frames with a second
+    model, to measure the error (0: none)."""
 
-    def __init__(self, program: Program, k: int = 1, check: bool = False,
+    def __init__(self, program: Program, k: int = 1, check_frames: int = 0,
                  options: Options | None = None):
         if k < 1:
             raise ValueError(f"sample every k-th span call: k >= 1, not {k}")
         self.k = k
         self.model = make_model(MODEL, program, options)
-        self.check_model = make_model(MODEL, program, options) if check and k > 1 else None
+        self.check_frames = check_frames if k > 1 else 0
+        self.check_model = make_model(MODEL, program, options) if self.check_frames else None
         self.routine = routine_of(program)
         self.frames: list[FrameCost] = []
         self._spans_seen = 0
         self._kinds_seen: set[str] = set()
-
-    @property
-    def checked(self) -> bool:
-        return self.k == 1 or self.check_model is not None
 
     def begin_frame(self, frame: Frame) -> None:
         self.frames.append(FrameCost(frame.index, frame.span_count, frame.pixels))
@@ -212,7 +214,7 @@ class SoftwareTimer:
             cost.routines = by_routine(timeline, self.routine)
         else:
             warm_data_cache(self.model, trace)
-        if self.check_model is not None:
+        if self.check_model is not None and len(self.frames) <= self.check_frames:
             cost.measured = self.check_model.run(trace).clocks
         elif self.k == 1:
             cost.measured = cost.clocks
@@ -248,13 +250,19 @@ class Budget:
     def worst(self) -> FrameCost:
         return max(self.frames, key=lambda f: f.clocks)
 
+    @property
+    def checked(self) -> list[FrameCost]:
+        """The frames whose every call was timed too (all of them when k = 1)."""
+        return [f for f in self.frames if f.measured is not None]
+
     def error(self) -> float | None:
-        """(estimate - measured) / measured over all frames, None when not checked."""
-        measured = [f.measured for f in self.frames]
-        if not self.frames or any(m is None for m in measured):
+        """(estimate - measured) / measured over the checked frames, None if there are
+        none."""
+        checked = self.checked
+        total = sum(f.measured for f in checked)
+        if not checked:
             return None
-        total = sum(measured)
-        return (int(self.clocks.sum()) - total) / total if total else 0.0
+        return (sum(f.clocks for f in checked) - total) / total if total else 0.0
 
     def routines(self) -> np.ndarray:
         """Mean clocks per frame by routine."""
@@ -323,15 +331,13 @@ class RuleTable:
         return octave, texture
 
 
-def how_timed(k: int, checked: bool) -> str:
+def how_timed(k: int) -> str:
     """One line that says how the clocks were obtained."""
     if k == 1:
         return ("P55C full model, every call timed (the run's first call cold, then "
                 "caches and BTB carried over)")
-    text = (f"P55C full model, every set-up call and 1 in {k} scene-pass calls timed, the "
+    return (f"P55C full model, every set-up call and 1 in {k} scene-pass calls timed, the "
             "others warming its data cache and scaled by instructions")
-    return text + ("; a second model timed every call to measure the error" if checked
-                   else "")
 
 
 def routine_labels(colour_routine: str, effect: int) -> list[str]:

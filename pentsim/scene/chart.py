@@ -127,14 +127,14 @@ class Drawn:
         return [c for f in self.frames for c in f.calls]
 
 
-def draw_and_time(spec: geometry.SceneSpec, poses: Sequence[int], k: int, check: bool,
+def draw_and_time(spec: geometry.SceneSpec, poses: Sequence[int], k: int,
                   progress: Progress | None = None) -> Drawn:
-    """Draw `poses` of `spec` with the asm, timed (1 in k passes; `check`: all as well),
-    each compared with the twin."""
+    """Draw `poses` of `spec` with the asm, timed (1 in k passes), each compared with the
+    twin."""
     cam = geometry.camera(spec)
     background = hardware.draw(cam, geometry.object_centre(spec, cam))
     thread = SoftwareThread(spec, trace=True)
-    timer = SoftwareTimer(thread.program, k, check)
+    timer = SoftwareTimer(thread.program, k)
     out = Drawn()
     for pose in poses:
         if progress is not None:
@@ -231,8 +231,7 @@ def chart_scene(out: Path, size: tuple[int, int] = SIZE, textures: Sequence[str]
                 spec = geometry.SceneSpec(width=width, height=height, frames=poses,
                                           object_size=cal, texture=texture, octaves=n_oct,
                                           lighting=LIGHTING)
-                drawn = draw_and_time(spec, CALIBRATION_POSES, CALIBRATION_K, False,
-                                      progress)
+                drawn = draw_and_time(spec, CALIBRATION_POSES, CALIBRATION_K, progress)
                 calls += drawn.calls
                 mismatches += drawn.mismatches
             model = fit(calls)
@@ -275,7 +274,7 @@ def _check(curve: Curve, width: int, height: int, size: int, poses: int,
     cam = geometry.camera(spec)
     predicted = [curve.model.frame_clocks(geometry.frame(spec, p, cam)) for p in range(poses)]
     pose = int(np.argmax(predicted))
-    drawn = draw_and_time(spec, (pose,), 1, False, progress)
+    drawn = draw_and_time(spec, (pose,), 1, progress)
     timed = drawn.frames[0]
     return Check(curve.texture, curve.octaves, size, pose, timed.pixels,
                  round(predicted[pose]), timed.clocks), drawn.mismatches

@@ -89,8 +89,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help=f"time 1 in K scene-pass calls (default {DEFAULT_SAMPLE}; 1 times "
                         "every call)")
     p.add_argument("--check-sample", action="store_true",
-                   help="also time every call to measure the sample's error (automatic "
-                        f"up to {AUTO_CHECK_PIXELS:,} screen pixels over all frames)")
+                   help="time every call of every frame too, to measure the sample's error "
+                        "on all of them (without it: on the first frame; all frames up to "
+                        f"{AUTO_CHECK_PIXELS:,} screen pixels in all)")
     p.set_defaults(handler=run)
     return p
 
@@ -189,14 +190,15 @@ class SceneRun:
     pixels: list[int]  # object pixels per frame (the spans' total)
 
 
-def render_scene(spec: geometry.SceneSpec, k: int = DEFAULT_SAMPLE, check: bool = False,
+def render_scene(spec: geometry.SceneSpec, k: int = DEFAULT_SAMPLE, check_frames: int = 1,
                  rule: bool = False, mhz: float = ARTICLE_MHZ,
                  progress: FrameProgress | None = None) -> SceneRun:
-    """Draw every frame with the asm, time it, and compare it with the twin."""
+    """Draw every frame with the asm, time it (1 in k pass calls; every call of the first
+    `check_frames` frames too, to measure the error), and compare it with the twin."""
     cam = geometry.camera(spec)
     background = hardware.draw(cam, geometry.object_centre(spec, cam))
     thread = SoftwareThread(spec, trace=True)
-    timer = SoftwareTimer(thread.program, k, check)
+    timer = SoftwareTimer(thread.program, k, check_frames)
     rules = RuleTable(SoftwareThread(spec, thread.program, trace=True)) if rule else None
     frames, mismatches, rule_rows, pixels = [], [], [], []
     start = time.perf_counter()
@@ -229,8 +231,8 @@ def run(args: argparse.Namespace) -> int:
     animation.check_path(args.out, args.sheet)
     k = parse_sample(args.sample) or DEFAULT_SAMPLE
     mhz = parse_mhz(args.mhz)
-    check = args.check_sample or (k > 1 and spec.frames * spec.width * spec.height
-                                  <= AUTO_CHECK_PIXELS)
+    every = args.check_sample or spec.frames * spec.width * spec.height <= AUTO_CHECK_PIXELS
+    check = spec.frames if every else 1
     label = f"pentsim scene {spec.texture} {spec.width}x{spec.height}"
     done = render_scene(spec, k, check, args.report, mhz,
                         FrameProgress(label, spec.frames))
@@ -268,12 +270,17 @@ def summary_text(done: SceneRun, out: str) -> str:
              f"software thread: {done.steps:,} asm instructions in {done.seconds:.1f} s; "
              f"exact twin: {sum(done.mismatches)} mismatching pixels in {spec.frames} "
              f"frame{'s' * (spec.frames > 1)}",
-             "frame budget (the software thread only: the floor and sky are the 3-D card's)",
-             f"  how: {how_timed(b.k, b.error() is not None and b.k > 1)}"]
-    err = b.error()
+             f"frame budget: the software thread's clocks against the article's target, a "
+             f"{ARTICLE_MHZ} MHz Pentium MMX at 30-60 fps",
+             f"  ({ARTICLE_MHZ / 30:.2f} M clocks per 30 fps frame, {ARTICLE_MHZ / 60:.2f} M "
+             "per 60 fps frame; the floor and sky are the 3-D card's and not counted)",
+             f"  how: {how_timed(b.k)}"]
     if b.k > 1:
-        lines.append(f"  error of the estimate: {100 * err:+.2f}% against every call timed"
-                     if err is not None else
+        checked = b.checked
+        which = "every frame" if len(checked) == len(b.frames) else \
+            ", ".join(f"frame {f.index}" for f in checked) + " (--check-sample: every frame)"
+        lines.append(f"  error of the estimate: {100 * b.error():+.2f}% against every call "
+                     f"timed, on {which}" if checked else
                      "  error of the estimate: not measured (--check-sample measures it)")
     worst = b.worst
     lines.append(f"  clocks per frame: mean {b.mean_clocks:,.0f}, slowest {worst.clocks:,} "
@@ -295,7 +302,7 @@ def frame_table(done: SceneRun) -> str:
     head = (f"{'frame':>5} {'spans':>6} {'pixels':>7} {'instructions':>12} {'clocks':>11} "
             f"{'clk/px':>7} " + " ".join(f"{'fps@' + format(m, 'g'):>9}" for m in mhz_cols)
             + " " + " ".join(f"{str(t) + 'fps%':>7}" for t in TARGETS))
-    checked = all(f.measured is not None for f in b.frames) and b.k > 1
+    checked = b.k > 1 and bool(b.checked)
     if checked:
         head += f" {'measured':>11} {'error':>7}"
     lines = ["per frame (clocks on the P55C model; fps and budget shares at "
@@ -307,7 +314,7 @@ def frame_table(done: SceneRun) -> str:
                f"{c / f.pixels if f.pixels else 0:>7.1f} "
                + " ".join(f"{fps(c, m):>9.1f}" for m in mhz_cols) + " "
                + " ".join(f"{100 * budget_share(c, t):>7.1f}" for t in TARGETS))
-        if checked:
+        if checked and f.measured is not None:
             row += f" {f.measured:>11,} {100 * (c - f.measured) / f.measured:>+6.2f}%"
         lines.append(row)
     return "\n".join(lines)

@@ -19,8 +19,9 @@ def _timed(spec, program, k, check=False, frames=None) -> budget.Budget:
     cam = geometry.camera(spec)
     screen, zbuf = hardware.draw(cam, geometry.object_centre(spec, cam))
     thread = SoftwareThread(spec, program, trace=True)
-    timer = budget.SoftwareTimer(program, k, check)
-    for index in frames or range(spec.frames):
+    frames = frames or range(spec.frames)
+    timer = budget.SoftwareTimer(program, k, len(frames) if check else 0)
+    for index in frames:
         thread.draw(geometry.frame(spec, index, cam), screen, zbuf, timer)
     return budget.Budget(tuple(timer.frames), k)
 
