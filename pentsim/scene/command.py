@@ -19,6 +19,7 @@ from typing import TextIO
 
 import numpy as np
 
+from pentsim.kernels import registry
 from pentsim.masm.errors import PentsimError, did_you_mean
 from pentsim.render.command import parse_octaves, parse_size
 from pentsim.render.image import to_rgb888
@@ -67,6 +68,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--texture", default="marble", metavar="TEXTURE",
                    help="marble (default) or wood (the registry's textures with a scene "
                         "pass)")
+    p.add_argument("--variant", default="sqrt", choices=registry.variant_names(),
+                   help="wood's radius: sqrtTable (default) or |u - v| (linear)")
     p.add_argument("--octaves", default="3", metavar="N",
                    help="octaves of noise (default 3)")
     p.add_argument("--lighting", default=DEFAULT_LIGHTING, choices=("none", "1", "2"),
@@ -116,7 +119,7 @@ def spec_from_args(args: argparse.Namespace) -> geometry.SceneSpec:
         return geometry.SceneSpec(
             width=width, height=height, frames=_whole(args.frames, "--frames", 1, MAX_FRAMES),
             object_size=_whole(args.object_size, "--object-size", 1, geometry.MAX_SIZE),
-            texture=texture, octaves=parse_octaves(args.octaves),
+            texture=texture, variant=args.variant, octaves=parse_octaves(args.octaves),
             lighting=0 if args.lighting == "none" else int(args.lighting),
             seed=_whole(args.seed, "--seed", 0, 2**32 - 1))
     except ValueError as e:
@@ -252,8 +255,10 @@ def run(args: argparse.Namespace) -> int:
 def _describe(spec: geometry.SceneSpec) -> str:
     light = f"lighting effect #{spec.lighting}" if spec.lighting else "no lighting"
     oct_ = f"{spec.octaves} octave{'s' * (spec.octaves > 1)}"
+    variant = spec.kind.variant(spec.variant).describe
+    texture = f"{spec.texture} ({variant})" if variant else spec.texture
     return (f"{spec.frames} frame{'s' * (spec.frames > 1)} {spec.width}x{spec.height}, "
-            f"{spec.texture}, {oct_}, {light}, object {spec.object_size} px")
+            f"{texture}, {oct_}, {light}, object {spec.object_size} px")
 
 
 def _rate_line(clocks: float, mhz: float) -> str:

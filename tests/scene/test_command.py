@@ -36,13 +36,14 @@ def test_scene_writes_a_gif_and_reports_the_budget(tmp_path, capsys):
 @pytest.mark.parametrize("options, frames", [(["--sheet"], 1), ([], 2)])
 def test_scene_writes_pngs(tmp_path, capsys, options, frames):
     out = tmp_path / "s.png"
-    assert main(["scene", *TINY, "--texture", "wood", "--lighting", "2", "--sample", "1",
-                 "--out", str(out), *options]) == 0
+    assert main(["scene", *TINY, "--texture", "wood", "--variant", "linear", "--lighting",
+                 "2", "--sample", "1", "--out", str(out), *options]) == 0
     png = Image.open(out)
     assert getattr(png, "n_frames", 1) == frames
     if options:
         assert png.size[0] > 2 * 48  # two frames side by side
     text = capsys.readouterr().out
+    assert "wood (linear radius)" in text and "texture (SIMD_Wood_Linear_UV)" not in text
     assert "every call timed" in text and "error of the estimate" not in text
 
 

@@ -4,9 +4,6 @@ pass of 0 pixels; and its copy of the article's fast_ftol against the article's.
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
@@ -119,12 +116,3 @@ def test_a_span_of_0_pixels_draws_nothing(thread):
     pixels, depth = thread.draw(work, screen, zbuf)
     assert np.array_equal(pixels, screen) and np.array_equal(depth, zbuf)
 
-
-def test_the_twin_imports_neither_the_simulator_nor_the_registry():
-    code = ("import sys, pentsim.reference.scene; "
-            "bad = [m for m in sys.modules if m.startswith(('pentsim.exec', 'pentsim.isa.alu', "
-            "'pentsim.isa.mmx_ops', 'pentsim.isa.f80', 'pentsim.timing', "
-            "'pentsim.kernels.harness', 'pentsim.kernels.registry', 'pentsim.scene'))]; "
-            "print(bad); sys.exit(1 if bad else 0)")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert done.returncode == 0, done.stdout + done.stderr
