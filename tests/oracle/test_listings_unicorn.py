@@ -91,7 +91,8 @@ LISTINGS = {
 
 # Programs with their own unicorn comparison, and modules INCLUDEd by one (no END).
 COVERED_ELSEWHERE = {"asm/kernels/passes.asm": "tests/kernels/test_unicorn.py",
-                     "asm/kernels/variants/variants.asm": "tests/kernels/test_variants.py"}
+                     "asm/kernels/variants/variants.asm": "tests/kernels/test_variants.py",
+                     "asm/kernels/scene.asm": "tests/scene/test_scene_unicorn.py"}
 
 
 def _ends(path: Path, seen: tuple[Path, ...] = ()) -> bool:
