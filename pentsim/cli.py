@@ -25,6 +25,8 @@ from pentsim.masm.listing import includers, listing, to_json, to_source
 from pentsim.render import command as render_command
 from pentsim.report import diff_command
 from pentsim.report.report import timed_report
+from pentsim.scene import command as scene_command
+from pentsim.scene.chart import add_scene_chart_parser
 from pentsim.schedule import command as schedule_command
 from pentsim.timing import MODELS, RULES, Options
 
@@ -230,9 +232,10 @@ def build_parser() -> argparse.ArgumentParser:
     k.set_defaults(handler=_check)
 
     render_command.add_parser(commands)
+    scene_command.add_parser(commands)
     schedule_command.add_parser(commands)
     diff_command.add_parser(commands)
-    chart_commands.add_parser(commands, add_methods_parser)
+    chart_commands.add_parser(commands, add_methods_parser, add_scene_chart_parser)
     return parser
 
 
