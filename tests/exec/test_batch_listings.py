@@ -6,13 +6,15 @@ domain: the article's listings and the kernels (tests/oracle/test_listings_unico
 every pass of passes.asm with its own pixel count, pixel format, octave count and Z-buffer
 on or off in each lane (tests/kernels/test_unicorn.py), and the method variants of
 variants.asm (tests/kernels/test_variants.py). Lanes of one batch therefore take different
-trip counts and branches, and the x87 code (fast_ftol, c_ftol, the division passes) runs
-lane by lane inside otherwise vectorised calls.
+trip counts and branches, and the x87 code (fast_ftol, c_ftol, the division passes, the
+scene's set-up) runs lane by lane inside otherwise vectorised calls. The scene of
+scene.asm (tests/scene/test_scene_unicorn.py) runs its passes, set-up and lighting.
 """
 
 from __future__ import annotations
 
 import functools
+import struct
 import zlib
 from pathlib import Path
 
@@ -22,10 +24,12 @@ import pytest
 from pentsim import load
 from pentsim.isa.registers import GPR32
 from pentsim.kernels.harness import load_passes
+from pentsim.scene.software import RecordLayout, load_scene
 from tests.exec.lanes_check import Lane, run_both
 from tests.kernels import test_unicorn as passes_inputs
 from tests.kernels import test_variants as variant_inputs
 from tests.oracle import test_listings_unicorn as listings
+from tests.scene import test_scene_unicorn as scene_inputs
 
 ROOT = Path(__file__).resolve().parents[2]
 LANES = 25
@@ -68,18 +72,48 @@ def test_variant(entry: str) -> None:
            lanes=8)
 
 
+def _scene_memory(rng, program, records: bytes) -> dict:
+    return scene_inputs._memory(rng, program) | {scene_inputs.RECORDS: records}
+
+
+@pytest.mark.parametrize("entry", ["marbleScenePassMMX", "woodScenePassMMX"])
+def test_scene_pass(entry: str) -> None:
+    program = load_scene()
+    layout = RecordLayout.of(program)
+
+    def make(rng):
+        args = [scene_inputs.RECORDS, int(rng.integers(1, 6)), int(rng.integers(0, 3))]
+        if entry.startswith("wood"):
+            args.append(int(rng.integers(0, 2)))
+        return _scene_memory(rng, program, scene_inputs._record(rng, layout)), args
+    _check(program, entry, make, lanes=10)
+
+
+def test_scene_setup_and_light() -> None:
+    program = load_scene()
+    layout = RecordLayout.of(program)
+
+    def setup(rng):  # up to four records, the same bytes in every lane's layout
+        count = int(rng.integers(0, 5))
+        records = b"".join(scene_inputs._record(rng, layout) for _ in range(4))
+        return _scene_memory(rng, program, records), [scene_inputs.RECORDS, count]
+
+    def light(rng):
+        n = 4 * int(rng.integers(0, 33))
+        memory = _scene_memory(rng, program, struct.pack(
+            "<ii", int(rng.integers(-2000, 18000)), int(rng.integers(-600, 600))))
+        memory["turbulenceBuf"] = rng.integers(0, 1 << 16, 128, dtype=np.uint16).tobytes()
+        memory["lightTurb"] = rng.integers(0, 512, 128, dtype=np.uint16).tobytes()
+        return memory, [scene_inputs.RECORDS, n, int(rng.integers(1, 3))]
+    _check(program, "sceneSetup", setup, lanes=10)
+    _check(program, "SIMD_Light", light, lanes=10)
+
+
 def test_every_runnable_listing_is_run() -> None:
     files = {f for f, _ in listings.LISTINGS.values()} | set(listings.COVERED_ELSEWHERE)
     runnable = {str(p.relative_to(ROOT)) for p in (ROOT / "asm").rglob("*.asm")
                 if listings._runnable(p)}
     assert runnable == files
-    assert listings.COVERED_ELSEWHERE == {"asm/kernels/passes.asm": ANY,
-                                          "asm/kernels/variants/variants.asm": ANY}
-
-
-class _Any:
-    def __eq__(self, other) -> bool:
-        return True
-
-
-ANY = _Any()
+    assert set(listings.COVERED_ELSEWHERE) == {"asm/kernels/passes.asm",
+                                               "asm/kernels/variants/variants.asm",
+                                               "asm/kernels/scene.asm"}
