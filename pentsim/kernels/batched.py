@@ -10,8 +10,9 @@ they read are `harness.pass_call`, `pass_memory` and `turbulence_calls`, the sca
 harness's own, so the two engines draw from the same description and must give the same
 pixels (tests/kernels/test_batched.py compares them with each other and with the twins).
 
-Rows are padded to the block's lane count by repeating the block's last row (a batch's
-lane count is fixed when it is built); the padding's pixels and steps are dropped.
+A frame of more than `BLOCK` rows is cut into blocks of nearly equal size; the last block
+is padded to the lane count by repeating its last row (a batch's lane count is fixed when
+it is built), and the padding's pixels and steps are dropped.
 """
 
 from __future__ import annotations
@@ -75,7 +76,8 @@ class BatchKernelMachine:
         """Draw `scene` (as KernelMachine.render) with every row a lane."""
         pixels, zbuf, turb = render_buffers(scene, self.fmt, with_turbulence)
         start, steps0 = time.perf_counter(), self.steps
-        lanes = min(self.block, scene.height)
+        blocks = -(-scene.height // self.block)
+        lanes = -(-scene.height // blocks)  # blocks of nearly equal size: little padding
         for y0 in range(0, scene.height, lanes):
             rows = list(range(y0, min(y0 + lanes, scene.height)))
             self._render_rows(scene, rows, lanes, pixels, zbuf, turb, progress)
