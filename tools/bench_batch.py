@@ -12,7 +12,8 @@ Every workload is a frame drawn by `asm/kernels/passes.asm`'s passes, one call p
 Each prints simulated instructions per second (instructions / wall time, the best of
 `--repeat` runs, the engines interleaved so that they share the machine's load), the
 ratios, and the batch's fallback: the share of lane-steps it ran lane by lane through the
-scalar closures (the project wants it under 1 % on the texture passes). The frame's pixels
+scalar closures (the project wants it under 1 % on the texture passes), and how many
+lanes' EFLAGS a rule without an array form computed lane by lane. The frame's pixels
 from the batch are checked against the scalar engine's on the sampled rows and against the
 exact twin. The frame line also gives the batched render's asm time and CPU time, against
 the targets of issue 10 (at most 1.5 s of asm, at least 15x the scalar engine).
@@ -147,9 +148,11 @@ def bench(scene: Scene, rows: int, repeat: int, unicorn: bool) -> dict:
     batched = scalar_pixels = None
     for _ in range(repeat):
         scalar0 = bk.scalar_steps
+        flags0 = bk.batch.state.flag_fallbacks if bk.batch is not None else 0
         (batched, _), wall, cpu = _timed(lambda: bk.render(scene))
         times["batched"].keep_best(batched.steps, wall, cpu)
         fallback = (bk.scalar_steps - scalar0) / batched.steps if batched.steps else 0.0
+        flags = bk.batch.state.flag_fallbacks - flags0
         (steps, scalar_pixels), wall, cpu = _timed(lambda: run_scalar(scene, ys, km))
         times["scalar"].keep_best(steps, wall, cpu)
         if engine is not None:
@@ -157,7 +160,7 @@ def bench(scene: Scene, rows: int, repeat: int, unicorn: bool) -> dict:
             times["unicorn"].keep_best(steps, wall, cpu)
     exact, _ = textures.render(scene)
     assert batched is not None and scalar_pixels is not None
-    return {"times": times, "fallback": fallback, "rows": len(ys),
+    return {"times": times, "fallback": fallback, "flags": flags, "rows": len(ys),
             "agree": bool(np.array_equal(batched.pixels[ys], scalar_pixels)),
             "twin": int(np.count_nonzero(batched.pixels != exact))}
 
@@ -186,7 +189,8 @@ def report(name: str, scene: Scene, out: dict, unicorn: bool) -> None:
     if unicorn:
         line += f"   unicorn / batched {t['unicorn'].rate / t['batched'].rate:6.2f}x"
     print(line)
-    print(f"  fallback (lane by lane): {100 * out['fallback']:.3f} % of lane-steps; pixels: "
+    print(f"  fallback (lane by lane): {100 * out['fallback']:.3f} % of lane-steps, "
+          f"{out['flags']} EFLAGS evaluations; pixels: "
           f"{'same as scalar' if out['agree'] else 'DIFFER from scalar'} on the sampled "
           f"rows, {out['twin']} differ from the twin")
 

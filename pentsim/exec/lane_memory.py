@@ -7,11 +7,10 @@ no instruction may write, is held once and shared. Loads and stores gather and s
 with one address per lane: the byte of lane k at offset `off` in region r is
 `r.buf[r.lane_base[k] + off]`.
 
-Rows are padded to a whole number of 64-byte cache lines, odd, with at least 8 spare
-bytes: a row starts 8-aligned (an aligned access is one fancy index into a uint16/32/64
-view of the buffer), an unaligned access of up to 8 bytes never leaves the row, and the
-same offset in consecutive lanes falls into different cache sets (a row of exactly 64 KiB,
-the stack's, would put all 480 lanes' stack tops into one set and miss on each).
+Rows are padded to an odd number of 64-byte cache lines: a row starts 8-aligned (an
+aligned access is one fancy index into a uint16/32/64 view of the buffer), and the same
+offset in consecutive lanes falls into different cache sets (a row of exactly 64 KiB, the
+stack's, would put all 480 lanes' stack tops into one set and miss on each).
 
 Slots: the engine runs a group of lanes in N slots (`exec/lane_state.py`); slot s holds lane
 `slot_lane[s]`, and `slot_base` is `lane_base[slot_lane]`. Every access goes through
@@ -42,7 +41,7 @@ class LaneRegion:
 
     def __init__(self, name: str, base: int, size: int, writable: bool, lanes: int):
         self.name, self.base, self.size, self.writable = name, base, size, writable
-        lines = (size + 8 + 63) // 64
+        lines = max(1, (size + 63) // 64)
         self.rowsize = 64 * (lines | 1)
         copies = lanes if writable else 1
         self.buf = np.zeros(copies * self.rowsize, np.uint8)
@@ -69,7 +68,8 @@ class LaneRegion:
 
 
 class LaneMemory:
-    """The regions of a batch, and gathers and scatters at one address per slot."""
+    """The regions of a batch, the slots' mapping to lanes, and whole-range reads and
+    writes by lane (the compiled code's per-slot accesses are `lane_compile.MemSite`)."""
 
     def __init__(self, lanes: int):
         self.lanes = lanes
