@@ -43,8 +43,9 @@ import numpy as np
 
 from pentsim.exec.compile import RETURN_SENTINEL
 from pentsim.exec.faults import ExecFault, Halt, StepLimit
-from pentsim.exec.lane_compile import HALTED, Diverge, LaneContext, NeedsScalar, build_lanes
+from pentsim.exec.lane_compile import build_lanes
 from pentsim.exec.lane_memory import LaneMemory
+from pentsim.exec.lane_operands import HALTED, Diverge, LaneContext, NeedsScalar
 from pentsim.exec.lane_state import Home, LaneState
 from pentsim.exec.machine import DEFAULT_MAX_STEPS, STACK_TOP, Machine, _raw, set_register
 from pentsim.exec.memory import MemoryFault

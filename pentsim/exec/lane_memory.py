@@ -69,7 +69,7 @@ class LaneRegion:
 
 class LaneMemory:
     """The regions of a batch, the slots' mapping to lanes, and whole-range reads and
-    writes by lane (the compiled code's per-slot accesses are `lane_compile.MemSite`)."""
+    writes by lane (the compiled code's per-slot accesses are `lane_operands.MemSite`)."""
 
     def __init__(self, lanes: int):
         self.lanes = lanes
