@@ -27,6 +27,7 @@ from pentsim.report.data import summaries
 from pentsim.report.schema import report_json
 from pentsim.report.text import summary_text, table_text, timeline_text
 from pentsim.timing import MODELS, RULES, Options, time_call
+from pentsim.timing.cpu import CPUS
 
 EXIT_USER_ERROR = 2
 
@@ -249,8 +250,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="print the pentsim.report/1 JSON")
     c.add_argument("--warm", action="store_true",
                    help="call the entry once first and report the second call")
-    c.add_argument("--cpu", choices=("p55c", "p54c"), default="p55c",
-                   help="P55C (Pentium MMX, default) or P54C (Pentium without MMX)")
+    c.add_argument("--cpu", choices=sorted(CPUS), default="p55c",
+                   help="a registered CPU description: " + "; ".join(
+                       f"{d.name}: {d.title}" for d in CPUS.values()) + " (default p55c)")
     c.add_argument("--model", choices=sorted(MODELS), default="full",
                    help="full (every rule, default), pairing (pairing only, no stalls) or "
                         "count (one clock per instruction)")

@@ -11,9 +11,9 @@ documented default.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
 
-Cpu = Literal["p55c", "p54c"]
+from pentsim.masm.errors import PentsimError, did_you_mean
+from pentsim.timing.cpu import CpuDescription, cpu
 
 
 @dataclass(frozen=True)
@@ -81,23 +81,19 @@ RULES: dict[str, Rule] = {r.name: r for r in (
 
 @dataclass(frozen=True)
 class Options:
-    """One model configuration. Defaults describe a P55C-233 with pipelined-burst L2."""
+    """One model configuration: a registered CPU (`pentsim.timing.cpu`), the rules switched
+    off, and overrides of the description's parameters (None takes the CPU's value)."""
 
-    cpu: Cpu = "p55c"
+    cpu: str = "p55c"
     disabled: frozenset[str] = field(default_factory=frozenset)
-    core_mhz: int = 233
-    # L1 miss served by L2: Agner gives 50-100 ns until the first bytes arrive [A00 §7];
-    # 20 clocks at 233 MHz is 86 ns.
-    miss_clocks: int = 20
-    # A write miss goes to L2/RAM in about 100 ns [A00 §7]: 23 clocks at 233 MHz.
-    write_clocks: int = 23
+    core_mhz: int | None = None
+    # Memory costs in clocks; by default the CPU's nanoseconds at `core_mhz`.
+    miss_clocks: int | None = None
+    write_clocks: int | None = None
     fldcw_clocks: int = 8  # 8 per A00/86Box; 7 per GPBB ch.63/MAME (reference §12 item 1)
     emms_fp_clocks: int = 58
     fp_mmx_clocks: int = 38
-    # Mispredict penalties (clocks beyond the predicted cost), timing reference §5.1, §12.2:
-    # PMMX Jcc 4 in U / 5 in V, other control transfers 4 [A00 §22.2, AM]; P54C Jcc 3 / 4
-    # [A00 §22.1.3], JMP/CALL 3 in total = 2 beyond the 1 clock [GPBB ch.19/21], RET 2
-    # predicted / 5 mispredicted = 3 [A00 §28.1]. `None` takes the CPU's default.
+    # Mispredict penalties (clocks beyond the predicted cost); None takes the CPU's.
     jcc_mispredict: tuple[int, int] | None = None
     jmp_mispredict: int | None = None
     ret_mispredict: int | None = None
@@ -107,16 +103,19 @@ class Options:
     pair_overlap: float = 0.5
 
     def __post_init__(self) -> None:
-        p55c = self.cpu == "p55c"
-        defaults = {"jcc_mispredict": (4, 5) if p55c else (3, 4),
-                    "jmp_mispredict": 4 if p55c else 2, "ret_mispredict": 4 if p55c else 3}
+        description = cpu(self.cpu)
+        mhz = self.core_mhz or description.core_mhz
+        defaults = {"core_mhz": mhz,
+                    "miss_clocks": round(description.miss_ns * mhz / 1000),
+                    "write_clocks": round(description.write_ns * mhz / 1000),
+                    "jcc_mispredict": description.jcc_mispredict,
+                    "jmp_mispredict": description.jmp_mispredict,
+                    "ret_mispredict": description.ret_mispredict}
         for name, value in defaults.items():
             if getattr(self, name) is None:
                 object.__setattr__(self, name, value)
         unknown = set(self.disabled) - set(RULES)
         if unknown:
-            from pentsim.masm.errors import PentsimError, did_you_mean
-
             name = sorted(unknown)[0]
             raise PentsimError(f"unknown timing rule {name}",
                                did_you_mean(name, RULES) or "see pentsim report --list-rules")
@@ -125,5 +124,5 @@ class Options:
         return rule not in self.disabled
 
     @property
-    def p55c(self) -> bool:
-        return self.cpu == "p55c"
+    def description(self) -> CpuDescription:
+        return cpu(self.cpu)

@@ -19,7 +19,6 @@ from pentsim.exec.machine import Trace
 from pentsim.isa.mnemonics import MMX
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
-from pentsim.timing.branch import P5Predictor, PmmxPredictor
 from pentsim.timing.cache import Cache
 from pentsim.timing.classes import timing_class
 from pentsim.timing.options import RULES, Options
@@ -40,6 +39,7 @@ _DECODE_DETAIL = {"I-cache miss": "code cache miss: line fetched before decode",
                   "prefix decode": "66h/67h or other prefix decode clocks",
                   "decode": "decoder: long instruction or FIFO refill"}
 _BRANCHES = _CONDITIONAL | {"jmp", "call", "ret"}
+_PREFIX_NAMES = {"66": "66h/67h", "seg": "segment", "rep": "REP/LOCK", "0f": "0Fh"}
 
 
 def _aligned(address: int, size: int) -> bool:
@@ -59,15 +59,17 @@ class P55CModel:
     def __init__(self, program: Program, options: Options | None = None):
         self.program = program
         self.opt = options or Options()
-        if not self.opt.p55c and any(i.mnemonic in MMX for i in program.instructions):
-            raise PentsimError("the P54C has no MMX instructions; use --cpu p55c")
+        cpu = self.cpu = self.opt.description
+        if not cpu.has_mmx and any(i.mnemonic in MMX for i in program.instructions):
+            raise PentsimError(f"the {cpu.name.upper()} has no MMX instructions; use a CPU "
+                               "with MMX (--cpu p55c)")
         self.info = static_table(program, self.opt)
-        p55c = self.p55c = self.opt.p55c
-        self.fifo = 4 if p55c else 2  # decoded instructions waiting for issue [A00 §12]
-        size, ways = (16384, 4) if p55c else (8192, 2)
-        self.dcache, self.icache = Cache(size, ways), Cache(size, ways)
-        self.predictor = PmmxPredictor() if p55c else P5Predictor()
-        self.seen: set[int] = set()  # static instructions executed before (P54C first-time)
+        self.fifo = cpu.decoder.fifo  # decoded instructions waiting for issue [A00 §12]
+        self.dcache = Cache(cpu.dcache.size, cpu.dcache.ways)
+        self.icache = Cache(cpu.icache.size, cpu.icache.ways)
+        self.predictor = cpu.predictor()
+        self.first_time = cpu.first_time_pairing and self.opt.on("pair.first_time")
+        self.seen: set[int] = set()  # static instructions executed before (first-time rule)
         self.on = {name: self.opt.on(name) for name in RULES}  # looked up per step
         self.decode_costs = [self._decode_cost(s) for s in self.info]
         self.cost = [self._clocks(s) for s in self.info]  # clocks of each, issued alone
@@ -88,7 +90,7 @@ class P55CModel:
         timeline = Timeline(self.name, self.opt.cpu)
         self._reset_run(trace)
         n, k = len(steps), 0
-        cache, p55c = self.pair_cache, self.opt.p55c
+        cache, first_time = self.pair_cache, self.first_time
         append = timeline.records.append
         while k < n:
             ui = steps[k][0]
@@ -97,7 +99,7 @@ class P55CModel:
                 why_not = cache.get(key, _UNKNOWN)
                 if why_not is _UNKNOWN:
                     why_not = self._pair_reason(info[ui], info[key[1]])
-                    if p55c or ui in self.seen:  # the P54C first-time rule changes later
+                    if not first_time or ui in self.seen:  # the first-time rule changes
                         cache[key] = why_not
             else:
                 why_not = "end of trace"
@@ -141,7 +143,7 @@ class P55CModel:
         self.top = 0
         self.after_emms = False
         self.last_mode = ""  # "mmx" or "x87": the family of the last such instruction
-        self.write_buffers = [0] * (4 if self.opt.p55c else 2)
+        self.write_buffers = [0] * self.cpu.write_buffers
         self.dec_clock = 0  # the decoder's current clock
         self.dec_used = 0  # instructions decoded in it
         self.issued: list[int] = []  # issue clock per step (for FIFO room)
@@ -155,7 +157,7 @@ class P55CModel:
         Depends only on the two static instructions (and, on the P54C, on whether u ran
         before), so the run loop caches it per pair of instructions.
         """
-        on, p55c = self.on.__getitem__, self.opt.p55c
+        on, cpu = self.on.__getitem__, self.cpu
         if u.kind in _BRANCHES:
             return "a branch issued in U runs alone"
         if u.family == "x87" or v.family == "x87":
@@ -173,16 +175,16 @@ class P55CModel:
                 return f"U-only: next ({v.instr.mnemonic.upper()}) accesses memory or a GPR"
             if u.tc.mmx_external and v.family != "mmx":
                 return "U-only: MMX memory access pairs only with a register-only MMX instruction"
-        if on("pair.disp_imm") and (v.disp_and_imm or (not p55c and u.disp_and_imm)):
-            return "displacement and immediate: U only" if p55c else \
+        if on("pair.disp_imm") and (v.disp_and_imm or
+                                    (not cpu.disp_imm_u_only and u.disp_and_imm)):
+            return "displacement and immediate: U only" if cpu.disp_imm_u_only else \
                 "displacement and immediate: does not pair"
         if on("pair.prefix"):
             reason = self._prefix_reason(u, v)
             if reason:
                 return reason
-        if on("pair.first_time") and not p55c and u.instr.index not in self.seen \
-                and u.length != 1:
-            return "first execution: pairs only after a 1-byte instruction (P54C)"
+        if self.first_time and u.instr.index not in self.seen and u.length != 1:
+            return "first execution: pairs only after a 1-byte instruction"
         if on("mmx.units") and u.tc.unit is not None and u.tc.unit == v.tc.unit:
             return f"{u.tc.unit} busy (one MMX {u.tc.unit})"
         if on("pair.deps"):
@@ -190,13 +192,11 @@ class P55CModel:
         return None
 
     def _prefix_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
-        if self.opt.p55c:
-            if v.seg_prefixes or v.other_prefixes:
-                return "next has a segment/REP prefix: U only"
-            return None
-        prefixed = v.op66 or v.seg_prefixes or v.other_prefixes or \
-            (v.has_0f and v.kind != "jcc")
-        return "next has a prefix (or 0Fh): U only on the P54C" if prefixed else None
+        kinds = v.prefix_kinds & self.cpu.u_only_prefixes
+        if kinds:
+            names = "/".join(_PREFIX_NAMES[k] for k in sorted(kinds))
+            return f"next has a {names} prefix: U only"
+        return None
 
     def _dependency_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
         stack_pair = u.stack_op and v.stack_op and (u.kind, v.kind) in (
@@ -397,8 +397,8 @@ class P55CModel:
         buffers = self.write_buffers
         i = min(range(len(buffers)), key=buffers.__getitem__)
         if buffers[i] > start:
-            stalls.append(Stall("write buffers full", buffers[i] - start, "4 write misses "
-                                "pending" if self.opt.p55c else "2 write misses pending"))
+            stalls.append(Stall("write buffers full", buffers[i] - start,
+                                f"{len(buffers)} write misses pending"))
             start = buffers[i]
         buffers[i] = start + self.opt.write_clocks
         return start
@@ -446,20 +446,18 @@ class P55CModel:
         or only a segment/REP prefix, and the second has none [A00 §12]. P54C: every prefix
         (0Fh too, except on a near Jcc) costs a clock [A00 §12].
         """
-        on = self.opt.on
+        on, decoder = self.opt.on, self.cpu.decoder
         extra, mode = 0, "pair"
         if on("decode.prefix"):
-            if self.opt.p55c:
-                prefixes = s.op66 + s.seg_prefixes + s.other_prefixes
-                if s.op66:
-                    extra, mode = 2 + (prefixes - 1), "alone"
-                elif prefixes:
-                    extra, mode = prefixes, "first"
-            else:
-                prefixes = s.op66 + s.seg_prefixes + s.other_prefixes + \
-                    (1 if s.has_0f and s.kind != "jcc" else 0)
-                extra, mode = prefixes, "alone" if prefixes else "pair"
-        if on("decode.long") and self.opt.p55c and s.length > 7:
+            counts = {"66": s.op66, "seg": s.seg_prefixes, "rep": s.other_prefixes,
+                      "0f": int(s.has_0f and not (s.kind == "jcc" and decoder.free_0f_on_jcc))}
+            counted = {k: n for k, n in counts.items() if n and decoder.prefix_clocks[k]}
+            if counted:
+                extra = max(decoder.prefix_clocks[k] for k in counted) + \
+                    decoder.extra_prefix_clocks * (sum(counted.values()) - 1)
+                mode = "alone" if decoder.alone & counted.keys() else "first"
+        if on("decode.long") and decoder.long_bytes is not None and \
+                s.length > decoder.long_bytes:
             mode = "alone"
         return extra, mode
 
@@ -495,14 +493,14 @@ class P55CModel:
         end = start + duration
         prev: dict[str, bool] = {}
         penalty = 0
-        p54c = not self.p55c
+        first_time = self.first_time
         for j, member in enumerate(members):
             index, _, nxt = steps[member]
             s = self.info[index]
             self.issued.append(start)
             if member in self.cw_loads:  # FLDCW: a new precision for later FDIVs
                 self.precision = _PRECISION[(self.cw_loads[member] >> 8) & 3]
-            if p54c:
+            if first_time:
                 self.seen.add(index)
             if s.writes:
                 line = s.instr.loc.line

@@ -43,6 +43,9 @@ class StaticInfo:
     seg_prefixes: int  # segment override prefixes
     other_prefixes: int  # REP/LOCK
     has_0f: bool
+    # the prefix kinds it carries ('66', 'seg', 'rep', and '0f' except on a near Jcc, whose
+    # 0Fh restricts nothing), for the CPU description's pairing rules
+    prefix_kinds: frozenset[str]
     length: int
     disp_and_imm: bool
     store_source: str | None  # the register a store-early instruction stores
@@ -123,6 +126,8 @@ def static_info(instr: Instr, options: Options) -> StaticInfo:
         address.add("esp")
     op66, seg, other, has_0f = _prefixes(instr.encoding)
     push, pop, fp_reads, fp_writes = _x87_stack(instr)
+    kinds = frozenset(k for k, n in (("66", op66), ("seg", seg), ("rep", other),
+                                     ("0f", has_0f and row.kind != "jcc")) if n)
     return StaticInfo(
         instr=instr, tc=tc, family=FAMILY[instr.mnemonic], kind=row.kind, reads=fx.reads,
         writes=fx.writes, address_regs=frozenset(address), address_order=tuple(sorted(address)),
@@ -130,6 +135,7 @@ def static_info(instr: Instr, options: Options) -> StaticInfo:
         flags_written=fx.flags_written, stack_op=stack,
         stack_writer=stack and not (row.kind == "ret" and instr.operands),
         op66=op66, seg_prefixes=seg, other_prefixes=other, has_0f=has_0f,
+        prefix_kinds=kinds,
         length=instr.length, disp_and_imm=_disp_and_imm(instr),
         store_source=_store_source(instr, tc), fp_push=push, fp_pop=pop, fp_reads=fp_reads,
         fp_writes=fp_writes, last_byte=instr.address + instr.length - 1,

@@ -157,9 +157,10 @@ def test_cache_size_and_ways_per_cpu():
 
 def test_two_write_buffers():
     # Cold data cache, first execution (no pairs: the stores are 3 bytes): stores at 0 and 1
-    # take the 2 buffers for 23 clocks each; the third, due at 2, waits until 0 + 23.
+    # take the 2 buffers for `write_clocks` (set to 23 here) each; the third, due at 2,
+    # waits until 0 + 23.
     body = "".join(f"    mov [edi+{36 * k}], eax\n" for k in range(3))
-    r = run(body, cpu="p54c", disabled=DCACHE_ONLY)
+    r = run(body, cpu="p54c", disabled=DCACHE_ONLY, options={"write_clocks": 23})
     assert r.gap(0, 1) == 1 and r.gap(0, 2) == 23
     assert only_stall(r[2], "write buffers full").clocks == 21
 
