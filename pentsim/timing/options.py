@@ -71,8 +71,9 @@ RULES: dict[str, Rule] = {r.name: r for r in (
     Rule("x87.latency", "x87 latencies, overlap and throughput: FADD/FMUL 3 (pipelined), FMUL "
          "not in the clock after an FMUL, FDIV 19/33/39, trailing clocks overlap later "
          "instructions", "§7, §8.2; A00 §24, §28.2"),
-    Rule("x87.fxch", "FXCH pairs in V after FLD/FADD/FSUB/FMUL/FDIV/FCOM/FCHS/FABS and is then "
-         "free; otherwise it takes a clock; an FXCH pair not followed by an FP instruction is "
+    Rule("x87.fxch", "FXCH is a rename at decode and never waits for the registers it swaps; "
+         "it pairs in V after FLD/FADD/FSUB/FMUL/FDIV/FCOM/FCHS/FABS and is then free; "
+         "otherwise it takes a clock; an FXCH pair not followed by an FP instruction is "
          "imperfect (+1)", "§7; A00 §24, GPBB ch.63"),
     Rule("transition.mmx_fp", "the first x87 instruction after EMMS costs 58 clocks; the first "
          "MMX instruction after x87 code costs 38", "§6; A00 §27.4"),

@@ -301,8 +301,8 @@ class P55CModel:
         return start
 
     def _fpu_waits(self, s: StaticInfo, start: int, stalls: list[Stall]) -> int:
-        if not self.on["x87.latency"]:
-            return start
+        if not self.on["x87.latency"] or s.kind == "fxch":
+            return start  # FXCH is a rename at decode: it waits for no value and no unit
         if self.fp_free > start:
             stalls.append(Stall("FPU busy", self.fp_free - start, "x87 unit busy"))
             start = self.fp_free
@@ -536,6 +536,10 @@ class P55CModel:
             self.redirect = end + penalty  # the decoder restarts at the resolved target
 
     def _commit_fp(self, s: StaticInfo, start: int) -> None:
+        if s.kind == "fxch":  # a rename: the pending results move with the registers
+            a, b = self.top & 7, (self.top + s.fp_reads[1]) & 7
+            self.fp_ready[a], self.fp_ready[b] = self.fp_ready[b], self.fp_ready[a]
+            return
         tc = s.tc
         if s.instr.mnemonic in _FDIV:  # 19/33/39 clocks by the precision in force [A00 §28.2]
             tc = self._fdiv_class(s)
@@ -550,10 +554,6 @@ class P55CModel:
             self.last_fmul = start
         if s.instr.mnemonic in ("fninit", "finit"):
             self.top, self.precision = 0, 64
-            return
-        if s.instr.mnemonic == "fxch":
-            a, b = self.top & 7, (self.top + s.fp_reads[1]) & 7
-            self.fp_ready[a], self.fp_ready[b] = self.fp_ready[b], self.fp_ready[a]
             return
         self.top = (self.top - s.fp_push) & 7
         for i in s.fp_writes:

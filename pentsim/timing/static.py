@@ -7,7 +7,7 @@ gathered here in one `StaticInfo` per instruction so the per-step loop only look
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from pentsim.isa.mnemonics import FAMILY
 from pentsim.isa.table import spec
@@ -113,6 +113,9 @@ def _x87_stack(instr: Instr) -> tuple[int, int, tuple[int, ...], tuple[int, ...]
 
 def static_info(instr: Instr, options: Options) -> StaticInfo:
     tc = timing_class(instr)
+    override = options.description.class_overrides.get(instr.mnemonic)
+    if override:  # the CPU's difference to the shared class
+        tc = replace(tc, **override)
     if instr.mnemonic == "fldcw":
         tc = with_clocks(tc, options.fldcw_clocks)
     fx = effects(instr)

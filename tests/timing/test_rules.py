@@ -1025,6 +1025,25 @@ def test_x87_fxch__imperfect_when_not_followed_by_fp():
     assert r.gap(2, 4) == 2
 
 
+def test_x87_fxch__never_waits_for_the_registers_it_swaps_when_alone():
+    # FXCH is a register rename done at decode: it never waits for a value [§7; A00 §24
+    # "FXCH ... never stalls"]. FLD 0, FLD 1, FMUL 2 (result at 5), NEG 3, FXCH 4 (alone,
+    # ST(0) still pending: no wait), NEG ECX 5.
+    r = run("    fld val\n    fld val\n    fmul st, st(1)\n    neg eax\n    fxch st(1)\n"
+            "    neg ecx")
+    assert r.gap(3, 4) == 1 and not r[4].stalls
+    assert r.gap(4, 5) == 1
+
+
+def test_x87_fxch__never_waits_for_the_registers_it_swaps_when_paired():
+    # FLD 0, FADD [m] 1 (result at 4), FLD 2, FADD [m] 3 + FXCH ST(1) paired at 3 although both
+    # registers it swaps are pending (A00 §24's three-chain example pairs every FXCH so).
+    r = run("    fld val\n    fadd val\n    fld val\n    fadd val\n    fxch st(1)\n"
+            "    fadd val")
+    assert_pair(r, 3)
+    assert r.gap(2, 3) == 1 and not r[3].stalls and not r[4].stalls
+
+
 def test_x87_fxch__swaps_the_pending_results():
     # FMUL ST(0) at 2 (result at 5), FXCH ST(1) paired: the pending result moves to ST(1).
     # FADD ST(2),ST(0) then reads the old ST(1) (ready) and issues at 3, not 5.
