@@ -10,7 +10,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from pentsim.masm.program import Instr
-from pentsim.timing.timeline import Issue, Timeline
+from pentsim.timing.timeline import OWN_REASONS, Issue, Stall, Timeline
 
 WHOLE_RUN = "(whole run)"
 
@@ -73,6 +73,39 @@ def _executions(issues: list[Issue], name: str | None) -> list[tuple[int, int]]:
     return spans
 
 
+def _slot(issues: list[Issue], i: int) -> tuple[int, int]:
+    """[lo, hi) of the issue slot that issue i belongs to: its U issue and any V partner."""
+    lo = i - 1 if issues[i].pipe == "V" else i
+    hi = lo + 2 if lo + 1 < len(issues) and issues[lo + 1].pipe == "V" else lo + 1
+    return lo, hi
+
+
+def _span(issues: list[Issue], start: int, end: int, timeline: Timeline
+          ) -> tuple[int, list[Stall]]:
+    """Clocks of one execution of a region (issues start..end-1) and the stalls inside them.
+
+    The span starts where the region's first issue slot began to wait (its issue clock less
+    every stall of that slot) and ends where the first slot after the region issues, less
+    that slot's own stalls (`OWN_REASONS`): so every stall that delays the region's first
+    instruction, and every wait of the next instruction for the region (a result, a
+    mispredicted branch, the FPU), counts inside it.
+    """
+    lo, hi = _slot(issues, start)
+    last = _slot(issues, end - 1)[1]  # the slot after the region's last instruction
+    waited = [s for issue in issues[lo:last] for s in issue.stalls]
+    begin = issues[lo].clock - sum(s.clocks for issue in issues[lo:hi] for s in issue.stalls)
+    if last >= len(issues):
+        return timeline.end - begin, waited
+    after = issues[last].clock
+    for issue in issues[last:_slot(issues, last)[1]]:
+        for s in issue.stalls:
+            if s.reason in OWN_REASONS:
+                after -= s.clocks
+            else:
+                waited.append(s)
+    return after - begin, waited
+
+
 def summarize(timeline: Timeline, name: str | None = None) -> Summary:
     """The summary of region `name` (or of the whole run), over all its executions."""
     issues = timeline.issues
@@ -82,15 +115,13 @@ def summarize(timeline: Timeline, name: str | None = None) -> Summary:
     stalls: Counter = Counter()
     lines = {i.step: i.instr.loc.line for i in issues}
     for start, end in spans:
-        first = issues[start].clock if name is not None else 0
-        after = issues[end].clock if end < len(issues) else timeline.end
-        clocks += after - first
-        # The stalls inside [first, after): those of every issue after the first, and of
-        # the issue that ends the span (it waited inside the region's clocks).
-        waited = issues[start + (name is not None):min(end + (name is not None), len(issues))]
-        for issue in waited:
-            for s in issue.stalls:
-                stalls[s.reason] += s.clocks
+        if name is None:
+            span, waited = timeline.end, [s for i in issues for s in i.stalls]
+        else:
+            span, waited = _span(issues, start, end, timeline)
+        clocks += span
+        for s in waited:
+            stalls[s.reason] += s.clocks
         for issue in issues[start:end]:
             instructions += 1
             row = rows.setdefault(issue.instr.index, Row(issue.instr))

@@ -13,6 +13,14 @@ from dataclasses import dataclass, field
 
 from pentsim.masm.program import Instr
 
+# Stall codes whose cause is the stalled instruction itself (its fetch, decode, memory
+# access or unit switch), as opposed to waits for earlier instructions (latency, store data,
+# AGI, FPU busy, write buffers held by earlier stores, a mispredicted branch). A report
+# region's span excludes the next instruction's own stalls and includes its waits
+# (`pentsim.report.data`).
+OWN_REASONS = frozenset({"I-cache miss", "prefix decode", "decode", "misaligned",
+                         "D-cache miss", "bank conflict", "transition"})
+
 
 @dataclass(frozen=True, slots=True)
 class Stall:

@@ -193,15 +193,37 @@ def test_region_clocks_run_from_its_first_issue_to_the_next_instruction():
     assert r.gap(1, 3) == 10
 
 
-def test_region_includes_the_stall_of_the_next_instruction_not_its_own_first():
-    # NEG 0 | ADD EBX,4 1 | MOV EAX,[EBX] 3 (AGI): the region ends at the MOV's issue, so the
-    # AGI clock is inside it (2 clocks, AGI 1). A region that starts with the stalled MOV
-    # starts at its issue: its own AGI is not counted.
+def test_region_includes_the_waits_of_the_next_instruction():
+    # NEG 0 | ADD EBX,4 1 | MOV EAX,[EBX] 3 (AGI): the MOV waits for the region's EBX, so the
+    # AGI clock is inside the region: 2 clocks, AGI 1.
     s, _ = _region("    neg ecx\n; PMMX-BEGIN r\n    add ebx, 4\n; PMMX-END\n"
                    "    mov eax, [ebx]", "r")
     assert s.clocks == 2 and s.stalls == {"AGI": 1}
+
+
+def test_region_includes_the_stalls_that_delay_its_first_instruction():
+    # ADD EBX,4 0 | MOV EAX,[EBX] 2 (AGI) | NEG 3: the region that starts with the stalled MOV
+    # starts where the MOV began to wait (1): 2 clocks, AGI 1 (README, JSON section).
     s, _ = _region("    add ebx, 4\n; PMMX-BEGIN r\n    mov eax, [ebx]\n; PMMX-END\n"
                    "    neg ecx", "r")
+    assert s.clocks == 2 and s.stalls == {"AGI": 1}
+
+
+def test_one_pair_region_with_a_bank_conflict_counts_the_conflict():
+    # Issue 9 defect 2: NEG 0 | MOV EAX,[ESI] + MOV EBX,[ESI+32] paired at 2 (same bank, +1,
+    # §2.5 item 3) | NEG 3. The region is the pair: 2 clocks (not 1), CPI 1.0.
+    s, r = _region("    neg ecx\n; PMMX-BEGIN r\n    mov eax, [esi]\n    mov ebx, [esi+32]\n"
+                   "; PMMX-END\n    neg edx", "r")
+    assert r[1].partner == 2 and r[1].clock == 2
+    assert (s.clocks, s.cpi, s.stalls) == (2, 1.0, {"bank conflict": 1})
+
+
+def test_region_excludes_the_next_instructions_own_stalls():
+    # NEG 0 | NEG EDX 1 | MOV EAX,[ESI+1] 5 (misaligned, 3): the misalignment is the MOV's
+    # own cost, not the region's: the region is 1 clock with no stalls.
+    s, r = _region("    neg ecx\n; PMMX-BEGIN r\n    neg edx\n; PMMX-END\n"
+                   "    mov eax, [esi+1]", "r")
+    assert r[2].stalls[0].reason == "misaligned"
     assert s.clocks == 1 and not s.stalls
 
 
