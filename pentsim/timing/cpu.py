@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Literal
 
 from pentsim.timing.branch import P5Predictor, PmmxPredictor
 
@@ -34,15 +35,23 @@ class CacheGeometry:
 
 @dataclass(frozen=True)
 class Decoder:
-    """How instructions are decoded: prefix clocks, which decode alone, the FIFO, long ones.
+    """How instructions are decoded: prefix clocks, which decode alone, the queue, long ones.
 
     An instruction's extra decode clocks are the largest `prefix_clocks` of the prefix kinds
     it carries plus `extra_prefix_clocks` for each further counted prefix (a kind with 0
     clocks is not counted). A kind in `alone` makes it decode in a clock of its own; any
     other counted prefix lets only an unprefixed instruction join it in its decode clock.
+
+    `unit` says what the decoder works on. "instruction": two instructions per clock into a
+    FIFO of `window` instructions, which an instruction may leave in the clock it is decoded
+    (the P55C). "slot": the D1 stage decodes one issue slot per clock, at most `window`
+    slots ahead of the slot issuing, and a decoded slot issues `queue_clocks` after its
+    decode clock ends (the P5's D2 stage).
     """
 
-    fifo: int  # decoded instructions that may wait for issue
+    unit: Literal["instruction", "slot"]
+    window: int
+    queue_clocks: int
     prefix_clocks: Mapping[str, int]
     extra_prefix_clocks: int
     alone: frozenset[str]  # prefix kinds that make the instruction decode alone
@@ -99,7 +108,7 @@ P55C = CpuDescription(
     write_buffers=4,  # [timing-rules#write_buffers; A00 §7]
     # 0Fh free, segment/REP +1, 66h/67h +2 and decoded alone, each further prefix +1;
     # 4-entry FIFO; more than 7 bytes decodes alone [timing-rules#decode.prefix; A00 §12]
-    decoder=Decoder(fifo=4, prefix_clocks=MappingProxyType({"66": 2, "seg": 1, "rep": 1,
+    decoder=Decoder(unit="instruction", window=4, queue_clocks=0, prefix_clocks=MappingProxyType({"66": 2, "seg": 1, "rep": 1,
                                                             "0f": 0}),
                     extra_prefix_clocks=1, alone=frozenset({"66"}), long_bytes=7),
     # segment/REP/LOCK: U only; 66h/67h/0Fh either pipe [timing-rules#pair.prefix; A00 §10.1]
@@ -117,11 +126,13 @@ P54C = CpuDescription(
     # 8 KB 2-way [A00 §7, GPBB ch.19]
     dcache=CacheGeometry(8192, 2), icache=CacheGeometry(8192, 2),
     write_buffers=2,  # one per pipe [A00 §7, GPBB ch.20]
-    # every prefix, 0Fh included (except on a near Jcc), costs a clock and decodes alone
-    # [timing-rules#decode.prefix; A00 §12, GPBB ch.19-20]
-    decoder=Decoder(fifo=2, prefix_clocks=MappingProxyType({"66": 1, "seg": 1, "rep": 1,
+    # every prefix, 0Fh included (except on a near Jcc), costs a clock in D1; D1 decodes one
+    # slot per clock up to 3 slots ahead of EX: "an instruction taking N clocks can hide
+    # N-1 prefixes of the next two (sometimes three) instructions or pairs" [A00 §12]; three,
+    # as GPBB ch.21 Listing 21.1 measured (5 and 4 cycles) [timing-rules#decode.prefix]
+    decoder=Decoder(unit="slot", window=3, queue_clocks=2, prefix_clocks=MappingProxyType({"66": 1, "seg": 1, "rep": 1,
                                                             "0f": 1}),
-                    extra_prefix_clocks=1, alone=frozenset(PREFIX_KINDS), long_bytes=None),
+                    extra_prefix_clocks=1, alone=frozenset(), long_bytes=None),
     # a prefixed instruction (0Fh too, except near Jcc) pairs only in U [A00 §10.1, IDB]
     u_only_prefixes=frozenset(PREFIX_KINDS),
     disp_imm_u_only=False,  # does not pair at all [A00 §10.1 rule 8, IDB, GPBB Table 20.1]

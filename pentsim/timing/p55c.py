@@ -64,7 +64,9 @@ class P55CModel:
             raise PentsimError(f"the {cpu.name.upper()} has no MMX instructions; use a CPU "
                                "with MMX (--cpu p55c)")
         self.info = static_table(program, self.opt)
-        self.fifo = cpu.decoder.fifo  # decoded instructions waiting for issue [A00 §12]
+        self.fifo = cpu.decoder.window  # decoded instructions waiting for issue [A00 §12]
+        self.slot_decoder = cpu.decoder.unit == "slot"
+        self.refill = 1 + cpu.decoder.queue_clocks if self.slot_decoder else 0
         self.dcache = Cache(cpu.dcache.size, cpu.dcache.ways)
         self.icache = Cache(cpu.icache.size, cpu.icache.ways)
         self.predictor = cpu.predictor()
@@ -144,11 +146,12 @@ class P55CModel:
         self.after_emms = False
         self.last_mode = ""  # "mmx" or "x87": the family of the last such instruction
         self.write_buffers = [0] * self.cpu.write_buffers
-        self.dec_clock = 0  # the decoder's current clock
+        self.dec_clock = -self.refill  # the decoder's clock (a slot decoder's stages are full)
         self.dec_used = 0  # instructions decoded in it
         self.issued: list[int] = []  # issue clock per step (for FIFO room)
+        self.slot_issue: list[int] = []  # issue clock per slot (for the slot decoder)
         self.fetched_line = -1  # the code line the last instruction was fetched from
-        self.redirect = 0  # the decoder may not start before this (after a mispredict)
+        self.redirect = -self.refill  # the decoder may not start before (after a mispredict)
 
     # ---- pairing ------------------------------------------------------------------------
     def _pair_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
@@ -232,13 +235,19 @@ class P55CModel:
             start += clocks
             self.penalty = None
         info = self.info
-        j = 0
-        for member in members:  # decode (prefixes, length, FIFO) and code-cache misses
-            ready, cause = self._decode(member, steps)
+        if self.slot_decoder:  # decode (prefixes, window) and code-cache misses
+            ready, cause = self._decode_slot(members, steps)
             if ready > start:
-                stalls[j].append(Stall(cause, ready - start, _DECODE_DETAIL[cause]))
+                stalls[0].append(Stall(cause, ready - start, _DECODE_DETAIL[cause]))
                 start = ready
-            j += 1
+        else:
+            j = 0
+            for member in members:  # decode (prefixes, length, FIFO) and code-cache misses
+                ready, cause = self._decode(member, steps)
+                if ready > start:
+                    stalls[j].append(Stall(cause, ready - start, _DECODE_DETAIL[cause]))
+                    start = ready
+                j += 1
         j = 0
         agi = on["agi"] and self.prev_writes
         for member in members:
@@ -404,8 +413,22 @@ class P55CModel:
         return start
 
     # ---- decode -----------------------------------------------------------------------
+    def _fetch(self, index: int, clock: int) -> int:
+        """`clock` plus the code-cache misses of fetching instruction `index`."""
+        address, first, last, length = self.fetch[index]
+        if last != self.fetched_line or first != last:
+            misses = self.icache.read(address, length)
+            self.fetched_line = last
+            if misses:
+                return clock + misses * self.opt.miss_clocks
+        return clock
+
     def _decode(self, member: int, steps) -> tuple[int, str]:
-        """The clock by which `member` is decoded, and what made it late (called in order)."""
+        """The clock by which `member` is decoded, and what made it late (called in order).
+
+        The FIFO decoder (P55C): two instructions per clock into a queue of `window`
+        instructions, which an instruction may leave in the clock it is decoded [A00 §12].
+        """
         index = steps[member][0]
         on = self.on
         cause = "decode"
@@ -418,13 +441,9 @@ class P55CModel:
             if room > clock:
                 clock, self.dec_used = room, 0
         if on["cache.code"]:
-            address, first, last, length = self.fetch[index]
-            if last != self.fetched_line or first != last:
-                misses = self.icache.read(address, length)
-                self.fetched_line = last
-                if misses:
-                    clock, self.dec_used = clock + misses * self.opt.miss_clocks, 0
-                    cause = "I-cache miss"
+            fetched = self._fetch(index, clock)
+            if fetched != clock:
+                clock, self.dec_used, cause = fetched, 0, "I-cache miss"
         extra, mode = self.decode_costs[index]
         if extra and cause == "decode":
             cause = "prefix decode"
@@ -436,6 +455,36 @@ class P55CModel:
         self.dec_clock = clock
         self.dec_used = 2 if mode == "alone" else self.dec_used + 1
         return clock, cause
+
+    def _decode_slot(self, members: list[int], steps) -> tuple[int, str]:
+        """The clock from which the slot may issue, and what made it late (called in order).
+
+        The pipeline decoder (P54C): D1 decodes one issue slot per clock, after one clock per
+        prefix of its instructions; it works at most `window` slots ahead of the slot that
+        is issuing, and a decoded slot reaches EX `queue_clocks` later (D2). So the clocks
+        of a multi-clock instruction hide the prefixes of the next `window` slots [A00 §12;
+        GPBB ch.21, Listing 21.1 measured].
+        """
+        decoder = self.cpu.decoder
+        clock = max(self.dec_clock, self.redirect)
+        j = len(self.slot_issue)
+        if self.on["decode.fifo"]:
+            window = decoder.window
+            room = self.slot_issue[j - window] if j >= window else j - window
+            clock = max(clock, room)
+        cause = "decode"
+        extra = 0
+        for member in members:
+            index = steps[member][0]
+            if self.on["cache.code"]:
+                fetched = self._fetch(index, clock)
+                if fetched != clock:
+                    clock, cause = fetched, "I-cache miss"
+            extra += self.decode_costs[index][0]
+        if extra and cause == "decode":
+            cause = "prefix decode"
+        self.dec_clock = clock + 1 + extra
+        return self.dec_clock + decoder.queue_clocks, cause
 
     def _decode_cost(self, s: StaticInfo) -> tuple[int, str]:
         """Extra decode clocks and how it shares a decode clock: fixed per instruction.
@@ -529,11 +578,14 @@ class P55CModel:
             self.after_emms = s.instr.mnemonic == "emms"
             self.last_mode = s.family
         self.prev_writes = prev
+        self.slot_issue.append(start)
         self.clock = end
         if self.late:  # results now ready are no longer late
             self.late = {r: v for r, v in self.late.items() if v[0] > end}
         if penalty:
-            self.redirect = end + penalty  # the decoder restarts at the resolved target
+            # the decoder restarts at the resolved target, its first slot issuing at
+            # `end + penalty` (the penalty is the refill of the stages before EX)
+            self.redirect = end + penalty - self.refill
 
     def _commit_fp(self, s: StaticInfo, start: int) -> None:
         if s.kind == "fxch":  # a rename: the pending results move with the registers
