@@ -108,8 +108,8 @@ P55C = CpuDescription(
     write_buffers=4,  # [timing-rules#write_buffers; A00 §7]
     # 0Fh free, segment/REP +1, 66h/67h +2 and decoded alone, each further prefix +1;
     # 4-entry FIFO; more than 7 bytes decodes alone [timing-rules#decode.prefix; A00 §12]
-    decoder=Decoder(unit="instruction", window=4, queue_clocks=0, prefix_clocks=MappingProxyType({"66": 2, "seg": 1, "rep": 1,
-                                                            "0f": 0}),
+    decoder=Decoder(unit="instruction", window=4, queue_clocks=0,
+                    prefix_clocks=MappingProxyType({"66": 2, "seg": 1, "rep": 1, "0f": 0}),
                     extra_prefix_clocks=1, alone=frozenset({"66"}), long_bytes=7),
     # segment/REP/LOCK: U only; 66h/67h/0Fh either pipe [timing-rules#pair.prefix; A00 §10.1]
     u_only_prefixes=frozenset({"seg", "rep"}),
@@ -130,8 +130,8 @@ P54C = CpuDescription(
     # slot per clock up to 3 slots ahead of EX: "an instruction taking N clocks can hide
     # N-1 prefixes of the next two (sometimes three) instructions or pairs" [A00 §12]; three,
     # as GPBB ch.21 Listing 21.1 measured (5 and 4 cycles) [timing-rules#decode.prefix]
-    decoder=Decoder(unit="slot", window=3, queue_clocks=2, prefix_clocks=MappingProxyType({"66": 1, "seg": 1, "rep": 1,
-                                                            "0f": 1}),
+    decoder=Decoder(unit="slot", window=3, queue_clocks=2,
+                    prefix_clocks=MappingProxyType({"66": 1, "seg": 1, "rep": 1, "0f": 1}),
                     extra_prefix_clocks=1, alone=frozenset(), long_bytes=None),
     # a prefixed instruction (0Fh too, except near Jcc) pairs only in U [A00 §10.1, IDB]
     u_only_prefixes=frozenset(PREFIX_KINDS),
