@@ -103,9 +103,17 @@ class SegOverride:
     operand: Expr
 
 
+@dataclass(frozen=True, slots=True)
+class Distance:
+    """`SHORT label`, `NEAR PTR label`, `FAR PTR label`: how far a jump reaches."""
+
+    distance: str  # 'short', 'near', 'far'
+    operand: Expr
+
+
 Expr = (
     Num | Real | Str | Name | StReg | Here | Undefined | BinOp | UnOp | Offset | Bracket
-    | Index | Ptr | SegOverride
+    | Index | Ptr | SegOverride | Distance
 )
 
 # ---- statements -------------------------------------------------------------------------
@@ -123,6 +131,7 @@ class Instruction:
     operands: tuple[Expr, ...]
     loc: SourceLoc
     comment: str = ""
+    prefix: str | None = None  # 'rep', 'repe', 'repz', 'repne', 'repnz' or 'lock', lower case
 
 
 @dataclass(frozen=True, slots=True)

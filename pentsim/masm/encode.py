@@ -88,6 +88,10 @@ def _accepts(kind: int, op: Operand, form: Form) -> bool:
     if isinstance(op, Imm):
         return _imm_fits(kind, op.value, form)
     if isinstance(op, Target):
+        if op.distance == "short":
+            return kind == K.BR32_1
+        if op.distance == "near":
+            return kind == K.BR32_4
         return kind in _BRANCH_KINDS
     return False
 
@@ -217,8 +221,10 @@ def encode(mnemonic: str, ops: tuple[Operand, ...], address: int,
         if code is not None and (best is None or len(code) < len(best[0])):
             best = (code, _sized(ops, form))
     if best is None:
+        forced = any(isinstance(o, Target) and o.distance == "short" for o in ops)
         raise MasmError(f"{mnemonic.upper()} target is out of range", loc,
-                        "LOOP and JECXZ reach only -128..127 bytes")
+                        "SHORT reaches only -128..127 bytes: drop SHORT" if forced else
+                        "LOOP, LOOPcc and JECXZ reach only -128..127 bytes")
     return best
 
 

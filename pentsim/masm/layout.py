@@ -326,7 +326,7 @@ class _Layout:
         branch = mnemonic in _BRANCHES
         ops = [to_operand(evaluate(e, scope, st.loc), st.loc, branch) for e in st.operands]
         mnemonic, ops = expand_implied(mnemonic, ops)
-        _check_imm_sizes(mnemonic, ops, st.loc)
+        ops = _fit_immediates(mnemonic, ops, st.loc)
         item.encoding, item.operands = encode(mnemonic, tuple(ops), item.address, st.loc)
         item.mnemonic = mnemonic
 
@@ -421,15 +421,36 @@ def _real_text(x) -> str | None:
     return None
 
 
-def _check_imm_sizes(mnemonic: str, ops: list[Operand], loc: SourceLoc) -> None:
-    """Say which immediate does not fit, before the encoder says only 'invalid operands'."""
+def _fit_immediates(mnemonic: str, ops: list[Operand], loc: SourceLoc) -> list[Operand]:
+    """Immediates of byte and word instructions, reduced the way MASM reduces them.
+
+    MASM evaluates constants in 32 bits, then accepts for an n-bit operand (n = 8 or 16) a
+    value whose bits above n are all zeros or all ones, and keeps its low n bits: so
+    `AND DH, NOT 80H` (NOT 80H is 0FFFFFF7Fh) is `AND DH, 7FH`, as MASM 5.1/6.1 and TASM
+    assemble it, and -200 for a byte is 38h. In numbers, the value lies in [-2**n, 2**n).
+    Anything else is a real overflow and an error (256, or -257, for a byte), before the
+    encoder would say only "invalid operands".
+    """
     sized = [o for o in ops if not isinstance(o, Imm)]
     width = max((o.reg.size for o in sized if hasattr(o, "reg") and o.reg.kind == "gpr"),
                 default=0) or max((o.size for o in sized if isinstance(o, Mem)), default=0)
+    if width not in (1, 2) or mnemonic in _SHIFTS:
+        return ops
+    bits = 8 * width
+    out = []
     for o in ops:
-        if isinstance(o, Imm) and width in (1, 2) and mnemonic not in _SHIFTS:
-            if not -(1 << (8 * width - 1)) <= o.value < (1 << (8 * width)):
-                raise MasmError(f"immediate {o.value} does not fit in {8 * width} bits", loc)
+        if isinstance(o, Imm) and not -(1 << (bits - 1)) <= o.value < (1 << bits):
+            if not -(1 << bits) <= _signed32(o.value) < (1 << bits):
+                raise MasmError(f"immediate {o.value} does not fit in {bits} bits", loc)
+            o = Imm(o.value & ((1 << bits) - 1))
+        out.append(o)
+    return out
+
+
+def _signed32(value: int) -> int:
+    """A constant as MASM holds it: a 32-bit two's-complement number."""
+    value &= 0xFFFFFFFF
+    return value - (1 << 32) if value >> 31 else value
 
 
 _SHIFTS = {"shl", "shr", "sar", "rol", "ror", "rcl", "rcr", "shld", "shrd", "ret"}

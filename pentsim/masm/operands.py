@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from pentsim.isa import registers
 from pentsim.isa.registers import Register
@@ -24,17 +25,27 @@ PTR_SIZES = {
 }
 
 
+class Term(NamedTuple):
+    """One register of an address and its scale; `scaled` when the listing wrote `*n`
+    (even `*1`), which makes it the index, as MASM and keystone read `[ebx*1+8]`."""
+
+    reg: Register
+    scale: int = 1
+    scaled: bool = False
+
+
 @dataclass
 class Linear:
     """const + sum(reg * scale) [+ a symbol's address], with MASM's type attributes."""
 
     const: int = 0
-    regs: list[tuple[Register, int]] = field(default_factory=list)
+    regs: list[Term] = field(default_factory=list)
     symbol: Symbol | None = None
     memory: bool = False
     size: int | None = None
     segment: str | None = None
     register_only: Register | None = None  # a bare register (or ST(i)) as the whole operand
+    distance: str | None = None  # SHORT / NEAR PTR / FAR PTR on a jump target
 
     def is_constant(self) -> bool:
         return not self.regs and self.symbol is None and not self.memory and \
@@ -64,7 +75,7 @@ def evaluate(expr: ast.Expr, scope: Scope, loc: SourceLoc) -> Linear:
             reg = registers.lookup(name)
             if reg is not None:
                 if reg.kind == "gpr" and reg.size == 4:
-                    return Linear(regs=[(reg, 1)], register_only=reg)
+                    return Linear(regs=[Term(reg)], register_only=reg)
                 return Linear(register_only=reg)
             found = scope.lookup(name, name_loc)
             if isinstance(found, int):
@@ -93,6 +104,10 @@ def evaluate(expr: ast.Expr, scope: Scope, loc: SourceLoc) -> Linear:
                                 "segment overrides are CS:, DS:, ES:, FS:, GS: or SS:")
             lin = evaluate(operand, scope, loc)
             lin.memory, lin.segment, lin.register_only = True, segment, None
+            return lin
+        case ast.Distance(distance, operand):
+            lin = evaluate(operand, scope, loc)
+            lin.distance = distance
             return lin
         case ast.Offset(operand):
             lin = evaluate(operand, scope, loc)
@@ -164,8 +179,9 @@ def _binop(op: str, a: Linear, b: Linear, loc: SourceLoc) -> Linear:
         for reg_side, const_side in ((a, b), (b, a)):
             if reg_side.regs and const_side.is_constant() and len(reg_side.regs) == 1 \
                     and reg_side.const == 0 and reg_side.symbol is None:
-                reg, scale = reg_side.regs[0]
-                return Linear(regs=[(reg, scale * const_side.const)], memory=reg_side.memory)
+                reg, scale, _ = reg_side.regs[0]
+                return Linear(regs=[Term(reg, scale * const_side.const, True)],
+                              memory=reg_side.memory)
     x, y = _constant(a, op, loc), _constant(b, op, loc)
     if op in ("/", "mod") and y == 0:
         raise MasmError("division by zero in a constant expression", loc)
@@ -181,17 +197,32 @@ def _binop(op: str, a: Linear, b: Linear, loc: SourceLoc) -> Linear:
 
 def to_operand(lin: Linear, loc: SourceLoc, branch: bool) -> Operand | Mem:
     """Decide what kind of operand a Linear is. Memory may still lack a size (size 0)."""
+    if lin.distance is not None:
+        _check_distance(lin, loc, branch)
     if lin.register_only is not None and not lin.memory:
         return Reg(lin.register_only)
     if branch and lin.symbol is not None and lin.symbol.kind == "code" and not lin.memory \
             and not lin.regs:
-        return Target(lin.const & 0xFFFFFFFF, lin.symbol.name)
+        return Target(lin.const & 0xFFFFFFFF, lin.symbol.name, lin.distance)
     if lin.symbol is not None and lin.symbol.kind == "extern":
         raise MasmError(f"{lin.symbol.name} is EXTERN: pentsim runs only what the listing "
                         "defines", loc, "define it in this file or INCLUDE the file that does")
     if lin.memory or (lin.symbol is not None and lin.symbol.kind == "code"):
         return _memory(lin, loc)
     return Imm(_wrap32(lin.const, loc))
+
+
+def _check_distance(lin: Linear, loc: SourceLoc, branch: bool) -> None:
+    """SHORT and NEAR PTR choose a jump's encoding; FAR PTR would leave the flat segment."""
+    word = "SHORT" if lin.distance == "short" else f"{lin.distance.upper()} PTR"
+    if not branch:
+        raise MasmError(f"{word} applies only to a jump or call target", loc)
+    if lin.distance == "far":
+        raise MasmError("far jumps and calls are not supported in flat user code", loc,
+                        "in the flat model every label is near: drop FAR PTR")
+    if lin.symbol is None or lin.symbol.kind != "code" or lin.memory or lin.regs:
+        raise MasmError(f"{word} needs a code label", loc,
+                        "an indirect jump through a register or memory has no distance")
 
 
 def _memory(lin: Linear, loc: SourceLoc) -> Mem:
@@ -206,35 +237,47 @@ def _memory(lin: Linear, loc: SourceLoc) -> Mem:
     return Mem(lin.size or 0, base, index, scale, disp, segment, symbol, addend)
 
 
-def _address_registers(regs: list[tuple[Register, int]], loc: SourceLoc):
-    for reg, _ in regs:
-        if reg.kind != "gpr" or reg.size != 4:
-            raise MasmError(f"{reg} cannot be used in an address", loc,
+def _address_registers(regs: list[Term], loc: SourceLoc):
+    """(base, index, scale) of an address, the way MASM assigns them.
+
+    Two registers stay two registers, even the same one twice: `[ebx+ebx]` is base EBX +
+    index EBX (8D 04 1B for LEA, 3 bytes), not `[ebx*2]` with a 32-bit displacement. A
+    register written with a scale (`*1` included) is the index; of two unscaled ones the
+    first is the base, unless it is ESP, which can only be a base. Only a third term of the
+    same register is folded into a scale (`[eax+ebx+eax]` is `[ebx+eax*2]`).
+    """
+    for term in regs:
+        if term.reg.kind != "gpr" or term.reg.size != 4:
+            raise MasmError(f"{term.reg} cannot be used in an address", loc,
                             "pentsim supports 32-bit addressing: use EAX…EDI")
-    merged: dict[str, tuple[Register, int]] = {}
-    for reg, scale in regs:
-        prev = merged.get(reg.name)
-        merged[reg.name] = (reg, scale + (prev[1] if prev else 0))
-    terms = list(merged.values())
-    if len(terms) == 1 and terms[0][1] in (3, 5, 9):  # [ebx+ebx*2]: base + index*(n-1)
-        reg, scale = terms[0]
+    terms = list(regs)
+    if len(terms) > 2:
+        merged: dict[str, Term] = {}
+        for term in regs:
+            prev = merged.get(term.reg.name)
+            merged[term.reg.name] = term if prev is None else \
+                Term(term.reg, prev.scale + term.scale, True)
+        terms = list(merged.values())
+    if len(terms) == 1 and terms[0].scale in (3, 5, 9):  # [ebx*3]: base + index*(n-1)
+        reg, scale, _ = terms[0]
         return reg, reg, scale - 1
     if len(terms) > 2:
         raise MasmError("an address can use at most two registers", loc)
     if not terms:
         return None, None, 1
     if len(terms) == 1:
-        reg, scale = terms[0]
-        if scale == 1:
+        reg, scale, scaled = terms[0]
+        if scale == 1 and not scaled:
             return reg, None, 1
-        terms = [(None, 1), (reg, scale)]
+        terms = [Term(None, 1), terms[0]]  # type: ignore[arg-type]
     else:
-        terms.sort(key=lambda t: t[1])  # the scaled register (if any) is the index
-        if terms[1][1] == 1 and terms[1][0].name == "esp":
+        # the scaled register (if any) is the index: sort by (scale, written with a scale)
+        terms.sort(key=lambda t: (t.scale, t.scaled))
+        if not terms[1].scaled and terms[1].reg.name == "esp":
             terms.reverse()  # ESP can only be a base
-        if terms[0][1] != 1:
+        if terms[0].scale != 1 or terms[0].scaled and terms[1].scaled:
             raise MasmError("only one register in an address can be scaled", loc)
-    (base, _), (index, scale) = terms[0], terms[1]
+    (base, _, _), (index, scale, _) = terms[0], terms[1]
     if scale not in (1, 2, 4, 8):
         raise MasmError(f"scale {scale} is not 1, 2, 4 or 8", loc)
     if index is not None and index.name == "esp":

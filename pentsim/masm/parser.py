@@ -133,8 +133,10 @@ class _Builder(Transformer):
         return [label, statement]
 
     # ---- instructions and operands --------------------------------------------------
-    def instruction(self, mnemonic: Token, operands):
-        return ast.Instruction(str(mnemonic).lower(), tuple(operands or ()), self._loc(mnemonic))
+    def instruction(self, prefix: Token | None, mnemonic: Token, operands):
+        return ast.Instruction(str(mnemonic).lower(), tuple(operands or ()),
+                               self._loc(prefix if prefix is not None else mnemonic),
+                               prefix=str(prefix).lower() if prefix is not None else None)
 
     def operands(self, *items):
         return list(items)
@@ -144,6 +146,9 @@ class _Builder(Transformer):
 
     def size(self, token: Token):
         return token
+
+    def distance(self, keyword: Token, *rest):
+        return ast.Distance(str(keyword).lower(), rest[-1])
 
     def seg_override(self, segment: Token, operand):
         return ast.SegOverride(str(segment).lower(), operand)

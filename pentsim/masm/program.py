@@ -53,7 +53,8 @@ class Mem:
     def __str__(self) -> str:
         regs = [r.name for r in (self.base,) if r is not None]
         if self.index is not None:
-            regs.append(self.index.name + (f"*{self.scale}" if self.scale != 1 else ""))
+            scaled = self.scale != 1 or self.base is None  # [ebx*1]: an index, not a base
+            regs.append(self.index.name + (f"*{self.scale}" if scaled else ""))
         inner = "+".join(regs)
         if self.symbol is not None:
             if inner:
@@ -85,12 +86,22 @@ def _signed32(value: int) -> int:
 
 @dataclass(frozen=True, slots=True)
 class Target:
-    """A branch or call destination."""
+    """A branch or call destination.
+
+    `distance` is what the listing forced: 'short' (SHORT: the rel8 form, an error if the
+    target is out of reach) or 'near' (NEAR PTR: the rel32 form); None lets the assembler
+    take the shortest form that reaches, as MASM does.
+    """
 
     address: int
     symbol: str
+    distance: str | None = None
 
     def __str__(self) -> str:
+        if self.distance == "short":
+            return f"short {self.symbol}"
+        if self.distance == "near":
+            return f"near ptr {self.symbol}"
         return self.symbol
 
 

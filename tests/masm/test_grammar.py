@@ -139,3 +139,71 @@ def test_reserved_words_are_not_labels():
 def test_same_register_as_base_and_index():
     (op,) = _ops("lea ecx, [ebx+ebx*2]")[1:]
     assert (op.base.name, op.index.name, op.scale) == ("ebx", "ebx", 2)
+
+
+# ---- distance operators (issue 9, defect 3) -------------------------------------------------
+# Encodings by hand from the SDM's Jcc/JMP/CALL/LOOP pages: rel8 forms EB/7x/E2, rel32 forms
+# E9/0F 8x/E8; the displacement counts from the end of the instruction.
+
+
+def test_short_forces_the_rel8_form():
+    p = _program(code="top:\n jz SHORT top\n jmp SHORT top\n loop short top\n jecxz SHORT top")
+    assert [i.encoding.hex() for i in p.instructions[:4]] == ["74fe", "ebfc", "e2fa", "e3f8"]
+    assert [str(i.operands[0]) for i in p.instructions[:4]] == ["short top"] * 4
+
+
+def test_near_ptr_forces_the_rel32_form():
+    p = _program(code="top:\n jmp NEAR PTR top\n jnz near ptr top\n call NEAR PTR top")
+    assert [i.encoding.hex() for i in p.instructions[:3]] == \
+        ["e9fbffffff", "0f85f5ffffff", "e8f0ffffff"]
+
+
+def test_forced_forms_round_trip():
+    from pentsim.masm.listing import to_source
+
+    p = _program(code="top:\n jz SHORT top\n jmp near ptr top\n jmp top")
+    again = assemble_text(to_source(p))
+    assert [i.encoding for i in again.instructions] == [i.encoding for i in p.instructions]
+
+
+@pytest.mark.parametrize("code, message", [
+    ("top:\n jmp FAR PTR top", "far jumps and calls are not supported in flat user code"),
+    ("top:\n call SHORT top", "invalid operands for CALL"),
+    ("top:\n loop NEAR PTR top", "invalid operands for LOOP"),
+    (" mov eax, SHORT 5", "SHORT applies only to a jump or call target"),
+    (" jmp SHORT eax", "SHORT needs a code label"),
+])
+def test_distance_errors(code, message):
+    with pytest.raises(MasmError, match=message):
+        _program(code=code)
+
+
+def test_short_out_of_range_is_an_error():
+    far = "\n".join(["    add dword ptr [esi+1000], 1000"] * 20)  # 200 bytes
+    with pytest.raises(MasmError, match="JMP target is out of range") as e:
+        _program(code=f" jmp SHORT far_\n{far}\nfar_:")
+    assert "SHORT reaches only -128..127 bytes" in e.value.hint
+
+
+# ---- byte and word immediates with their high bits all ones (issue 9, defect 3) -------------
+
+
+@pytest.mark.parametrize("code, encoding", [
+    ("and dh, NOT 80h", "80e67f"),  # NOT 80h = 0FFFFFF7Fh: its low byte
+    ("mov al, -200", "b038"),  # -200 = 0FFFFFF38h
+    ("mov ax, NOT 8000h", "66b8ff7f"),
+    ("and byte ptr [esi], NOT 1", "8026fe"),
+    ("mov al, -128", "b080"),
+    ("mov al, 255", "b0ff"),
+])
+def test_immediates_take_their_low_bits_when_the_rest_is_all_ones(code, encoding):
+    assert _program(code=code).instructions[0].encoding.hex() == encoding
+
+
+@pytest.mark.parametrize("code, bits", [
+    ("mov al, 256", 8), ("mov al, -257", 8), ("mov ax, 65536", 16), ("mov ax, -65537", 16),
+    ("and dh, NOT 80000h", 8),
+])
+def test_real_overflows_stay_errors(code, bits):
+    with pytest.raises(MasmError, match=f"does not fit in {bits} bits"):
+        _program(code=code)
