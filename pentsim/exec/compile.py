@@ -506,6 +506,105 @@ def _build_flag(instr: Instr, row: Spec, ctx: Context) -> Op:
     return flag
 
 
+def _build_cmc(instr: Instr, row: Spec, ctx: Context) -> Op:
+    st, nxt = ctx.state, _next(instr)
+
+    def cmc() -> int:
+        st.flags = st.eflags() ^ alu.CF
+        return nxt
+    return cmc
+
+
+# ---- string instructions ---------------------------------------------------------------
+# One iteration of each string instruction, as a closure over the state that takes the step
+# (+size, or -size when DF is set). CMPS and SCAS return the two values they compared, in
+# CMP's order (the flags are those of CMP first, second). ESI is g[6], EDI g[7], ECX g[1].
+
+
+def _string_step(op: str, size: int, ctx: Context) -> Callable[[int], tuple[int, int] | None]:
+    g, rd, wr = ctx.state.gpr, ctx.memory.read, ctx.memory.write
+    keep = M32 ^ ((1 << (8 * size)) - 1)  # the bits of EAX above AL/AX
+    mask = M32 ^ keep
+
+    def movs(d: int) -> None:
+        wr(g[7], size, rd(g[6], size))
+        g[6] = (g[6] + d) & M32
+        g[7] = (g[7] + d) & M32
+
+    def lods(d: int) -> None:
+        g[0] = (g[0] & keep) | rd(g[6], size)
+        g[6] = (g[6] + d) & M32
+
+    def stos(d: int) -> None:
+        wr(g[7], size, g[0] & mask)
+        g[7] = (g[7] + d) & M32
+
+    def cmps(d: int) -> tuple[int, int]:
+        a, b = rd(g[6], size), rd(g[7], size)
+        g[6] = (g[6] + d) & M32
+        g[7] = (g[7] + d) & M32
+        return a, b
+
+    def scas(d: int) -> tuple[int, int]:
+        b = rd(g[7], size)
+        g[7] = (g[7] + d) & M32
+        return g[0] & mask, b
+
+    return {"movs": movs, "lods": lods, "stos": stos, "cmps": cmps, "scas": scas}[op]
+
+
+def _build_string(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """MOVS, LODS, STOS, CMPS, SCAS, alone or repeated (Intel SDM Vol. 2, "REP/REPE/REPNE").
+
+    REP runs the instruction ECX times, decrementing ECX after each iteration (0 runs it
+    never). REPE/REPNE also stop after an iteration whose compare left ZF clear/set. The
+    registers are updated per iteration, so a fault part way leaves them where the CPU
+    leaves them. CMPS and SCAS leave the flags of their last compare (none if ECX was 0).
+    """
+    op, size = row.extra["op"], row.extra["size"]
+    st, g, nxt = ctx.state, ctx.state.gpr, _next(instr)
+    step = _string_step(op, size, ctx)
+    bits, compares = 8 * size, row.flags is not None
+    flags_fn, writes, DF = alu.flags_sub, alu.STATUS, alu.DF  # noqa: N806
+    mask = (1 << bits) - 1
+    if instr.rep is None:
+        if not compares:
+            def string() -> int:
+                step(-size if st.flags & DF else size)
+                return nxt
+            return string
+
+        def compare() -> int:
+            a, b = step(-size if st.flags & DF else size)
+            st.lazy = (flags_fn, a, b, (a - b) & mask, bits, 0)
+            st.lazy_writes = writes
+            return nxt
+        return compare
+    if not compares:
+        def rep() -> int:
+            d = -size if st.flags & DF else size
+            while g[1]:
+                step(d)
+                g[1] = (g[1] - 1) & M32
+            return nxt
+        return rep
+    while_equal = instr.rep == "repe"
+
+    def rep_compare() -> int:
+        if not g[1]:
+            return nxt
+        d = -size if st.flags & DF else size
+        while True:
+            a, b = step(d)
+            g[1] = (g[1] - 1) & M32
+            if not g[1] or (a == b) != while_equal:
+                break
+        st.lazy = (flags_fn, a, b, (a - b) & mask, bits, 0)
+        st.lazy_writes = writes
+        return nxt
+    return rep_compare
+
+
 def _build_nop(instr: Instr, row: Spec, ctx: Context) -> Op:
     nxt = _next(instr)
     return lambda: nxt
@@ -994,7 +1093,8 @@ BUILDERS: dict[str, Callable[[Instr, Spec, Context], Op]] = {
     "compare": _build_compare, "unary": _build_unary, "shift": _build_shift,
     "shift_cf": _build_shift, "double_shift": _build_double_shift,
     "multiply": _build_multiply, "imul": _build_imul, "divide": _build_divide,
-    "convert": _build_convert, "setcc": _build_setcc, "flag": _build_flag, "nop": _build_nop,
+    "convert": _build_convert, "setcc": _build_setcc, "flag": _build_flag, "cmc": _build_cmc,
+    "string": _build_string, "nop": _build_nop,
     "jcc": _build_jcc, "jmp": _build_jmp, "call": _build_call, "ret": _build_ret,
     "loop": _build_loop, "jecxz": _build_jecxz,
     "mmx": _build_mmx, "mmx_shift": _build_mmx, "movd": _build_movd, "movq": _build_movq,

@@ -3,7 +3,10 @@
 The assembler rejects anything not listed here (with close matches), so an unknown
 mnemonic can never be mistaken for a label. `canonical()` maps an alias (JZ, SAL, SETNAE …)
 to the one name the rest of the simulator uses (JE, SHL, SETB …), which is also the name the
-encoder knows it by.
+encoder knows it by. The string instructions' operand forms (`MOVS DWORD PTR [EDI],
+DWORD PTR [ESI]`) take their size from the operands: `SIZED_BY_OPERANDS` names them, and the
+assembler turns each into the sized mnemonic (MOVSD). `PREFIXES` are the instruction
+prefixes a listing may write before a mnemonic (`REP MOVSD`, `LOCK XADD …`).
 """
 
 from __future__ import annotations
@@ -17,13 +20,17 @@ CONDITION_ALIASES = {
     "nbe": "a", "pe": "p", "po": "np", "nge": "l", "nl": "ge", "ng": "le", "nle": "g",
 }
 
+STRING_OPS = ("movs", "lods", "stos", "cmps", "scas")
+STRING = tuple(f"{op}{suffix}" for op in STRING_OPS for suffix in "bwd")
+
 INTEGER = (
     "mov", "movzx", "movsx", "lea", "xchg", "push", "pop",
     "add", "adc", "sub", "sbb", "inc", "dec", "neg", "not", "and", "or", "xor", "test", "cmp",
     "shl", "shr", "sar", "rol", "ror", "rcl", "rcr", "shld", "shrd",
     "mul", "imul", "div", "idiv", "cbw", "cwde", "cwd", "cdq",
     *(f"set{cc}" for cc in CONDITIONS), *(f"j{cc}" for cc in CONDITIONS),
-    "jmp", "call", "ret", "loop", "jecxz", "nop", "clc", "stc", "cld", "std",
+    "jmp", "call", "ret", "loop", "jecxz", "nop", "clc", "stc", "cmc", "cld", "std",
+    *STRING,
 )
 
 MMX = (
@@ -58,12 +65,24 @@ FAMILY: dict[str, str] = {
     **{m: "x87" for m in X87},
 }
 
-ALL_SPELLINGS: frozenset[str] = frozenset(FAMILY) | frozenset(ALIASES)
+# Mnemonics whose size comes from their operands; the assembler picks the sized one.
+SIZED_BY_OPERANDS = frozenset(STRING_OPS)
+
+# Prefix spellings -> the prefix. REP and REPE are one byte (F3h): which one it is depends on
+# the instruction (REP on MOVS/LODS/STOS, REPE on CMPS/SCAS), so the assembler decides.
+PREFIXES = {"rep": "rep", "repe": "repe", "repz": "repe", "repne": "repne", "repnz": "repne",
+            "lock": "lock"}
+
+ALL_SPELLINGS: frozenset[str] = frozenset(FAMILY) | frozenset(ALIASES) | SIZED_BY_OPERANDS
 
 
 def canonical(mnemonic: str) -> str | None:
-    """The simulator's name for `mnemonic` (any case), or None if pentsim does not know it."""
+    """The simulator's name for `mnemonic` (any case), or None if pentsim does not know it.
+
+    An operand-sized form (MOVS, LODS …) is its own name here; the assembler replaces it
+    by the sized mnemonic once it has seen the operands.
+    """
     m = mnemonic.lower()
-    if m in FAMILY:
+    if m in FAMILY or m in SIZED_BY_OPERANDS:
         return m
     return ALIASES.get(m)

@@ -108,14 +108,40 @@ def _int_rows() -> list[Spec]:
         Spec("nop", "nop", dst="none"),
         Spec("clc", "flag", dst="none", extra={"clear": CF, "set": 0}),
         Spec("stc", "flag", dst="none", extra={"clear": 0, "set": CF}),
+        Spec("cmc", "cmc", dst="none", flags_read=CF),
         Spec("cld", "flag", dst="none", extra={"clear": DF, "set": 0}),
         Spec("std", "flag", dst="none", extra={"clear": 0, "set": DF}),
     ]
+    rows += _string_rows()
     for cc in CONDITIONS:
         rows.append(Spec(f"j{cc}", "jcc", dst="r", flags_read=_COND_FLAGS[cc],
                          extra={"cc": alu.CONDITION_CODES[cc]}))
         rows.append(Spec(f"set{cc}", "setcc", dst="w", flags_read=_COND_FLAGS[cc],
                          extra={"cc": alu.CONDITION_CODES[cc]}))
+    return rows
+
+
+# The string instructions: how each treats its first memory operand, the flags it writes,
+# and the registers it uses besides the ESI/EDI of its operands. ECX (with a REP prefix) is
+# form-dependent: see `timing/effects.py`. All read DF, which says whether ESI/EDI step up
+# or down.
+_STRING_ROWS = {  # op: (dst mode, flag rule, implicit reads, implicit writes)
+    "movs": ("w", None, ("esi", "edi"), ("esi", "edi")),
+    "lods": ("r", None, ("esi",), ("esi", "eax")),
+    "stos": ("w", None, ("edi", "eax"), ("edi",)),
+    "cmps": ("r", "cmp", ("esi", "edi"), ("esi", "edi")),
+    "scas": ("r", "cmp", ("edi", "eax"), ("edi",)),
+}
+
+
+def _string_rows() -> list[Spec]:
+    rows = []
+    for op, (dst, rule, reads, writes) in _STRING_ROWS.items():
+        for suffix, size in (("b", 1), ("w", 2), ("d", 4)):
+            rows.append(Spec(f"{op}{suffix}", "string", alu.sub if rule else None, dst=dst,
+                             flags=alu.FLAG_RULES[rule] if rule else None, flags_read=DF,
+                             implicit_reads=reads, implicit_writes=writes,
+                             extra={"op": op, "size": size}))
     return rows
 
 

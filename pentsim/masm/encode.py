@@ -17,6 +17,7 @@ from functools import cache
 import iced_x86 as iced
 from iced_x86 import OpCodeOperandKind as K
 
+from pentsim.isa.mnemonics import STRING
 from pentsim.isa.registers import st
 from pentsim.masm.errors import MasmError, SourceLoc
 from pentsim.masm.program import SIZE_NAMES, Imm, Mem, Operand, Reg, Target
@@ -186,17 +187,39 @@ def build(form: Form, ops: tuple[Operand, ...]) -> iced.Instruction:
 
 def encode_one(form: Form, ops: tuple[Operand, ...], address: int) -> bytes | None:
     """The bytes of `form` at `address`, or None if it cannot encode (a branch too far)."""
-    encoder = iced.Encoder(32)
     try:
-        encoder.encode(build(form, ops), address)
+        return encode_one_instruction(build(form, ops), address)
     except ValueError:
         return None
+
+
+_PREFIX_BYTES = {None: b"", "rep": b"\xf3", "repe": b"\xf3", "repne": b"\xf2", "lock": b"\xf0"}
+
+
+def encode(mnemonic: str, ops: tuple[Operand, ...], address: int, loc: SourceLoc,
+           prefix: str | None = None) -> tuple[bytes, tuple[Operand, ...]]:
+    """The shortest encoding of the instruction at `address`, and its sized operands.
+
+    A REP/REPE/REPNE or LOCK prefix comes first, before an operand-size prefix (`rep
+    movsw` is F3 66 A5), as MASM emits a prefix the listing writes before the mnemonic.
+    """
+    head = _PREFIX_BYTES[prefix]
+    if mnemonic in STRING:
+        code = encode_one_instruction(getattr(iced.Instruction, f"create_{mnemonic}")(32),
+                                      address + len(head))
+        return head + code, ops
+    code, sized = _encode_matching(mnemonic, ops, address + len(head), loc)
+    return head + code, sized
+
+
+def encode_one_instruction(instruction: iced.Instruction, address: int) -> bytes:
+    encoder = iced.Encoder(32)
+    encoder.encode(instruction, address)
     return bytes(encoder.take_buffer())
 
 
-def encode(mnemonic: str, ops: tuple[Operand, ...], address: int,
-           loc: SourceLoc) -> tuple[bytes, tuple[Operand, ...]]:
-    """The shortest encoding of the instruction at `address`, and its sized operands."""
+def _encode_matching(mnemonic: str, ops: tuple[Operand, ...], address: int,
+                     loc: SourceLoc) -> tuple[bytes, tuple[Operand, ...]]:
     found = candidates(mnemonic, ops)
     if not found and mnemonic in _SYMMETRIC:
         found = candidates(mnemonic, ops[::-1])  # `test eax, [esi]` is TEST r/m32, r32

@@ -26,6 +26,7 @@ from pentsim.masm.operands import (
     evaluate,
     expand_implied,
     int_bytes,
+    prefix_for,
     real_bytes,
     to_operand,
 )
@@ -112,6 +113,7 @@ class _Item:
     mnemonic: str = ""
     proc: str | None = None
     regions: tuple[str, ...] = ()
+    prefix: str | None = None  # 'rep', 'repe', 'repne' or 'lock'
 
 
 class _Layout:
@@ -325,9 +327,11 @@ class _Layout:
         scope = self._scope(item, item.address, item.position)
         branch = mnemonic in _BRANCHES
         ops = [to_operand(evaluate(e, scope, st.loc), st.loc, branch) for e in st.operands]
-        mnemonic, ops = expand_implied(mnemonic, ops)
+        mnemonic, ops = expand_implied(mnemonic, ops, st.loc)
         ops = _fit_immediates(mnemonic, ops, st.loc)
-        item.encoding, item.operands = encode(mnemonic, tuple(ops), item.address, st.loc)
+        item.prefix = prefix_for(st.prefix, mnemonic, ops, st.loc)
+        item.encoding, item.operands = encode(mnemonic, tuple(ops), item.address, st.loc,
+                                              item.prefix)
         item.mnemonic = mnemonic
 
     # ---- data -------------------------------------------------------------------------
@@ -388,8 +392,10 @@ class _Layout:
                 image.data[offset:offset + len(item.encoding)] = item.encoding
                 instructions.append(Instr(
                     len(instructions), item.address, item.mnemonic, st.mnemonic,
-                    item.operands, item.encoding, st.loc, _text(item.mnemonic, item.operands),
-                    item.proc, item.regions,
+                    item.operands, item.encoding, st.loc,
+                    _text(item.mnemonic, item.operands, item.prefix), item.proc, item.regions,
+                    rep=item.prefix if item.prefix != "lock" else None,
+                    lock=item.prefix == "lock",
                 ))
             elif isinstance(st, ast.DataDef):
                 data = self._data_bytes(item)
@@ -456,8 +462,12 @@ def _signed32(value: int) -> int:
 _SHIFTS = {"shl", "shr", "sar", "rol", "ror", "rcl", "rcr", "shld", "shrd", "ret"}
 
 
-def _text(mnemonic: str, ops: tuple[Operand, ...]) -> str:
-    return f"{mnemonic} {', '.join(_fmt(o) for o in ops)}".rstrip()
+def _text(mnemonic: str, ops: tuple[Operand, ...], prefix: str | None = None) -> str:
+    """The instruction as MASM text; a string instruction's operands are implied by its
+    mnemonic, so they are not shown (`rep movsd`)."""
+    shown = () if mnemonic in mnemonics.STRING else ops
+    head = f"{prefix} {mnemonic}" if prefix else mnemonic
+    return f"{head} {', '.join(_fmt(o) for o in shown)}".rstrip()
 
 
 def _fmt(op: Operand) -> str:

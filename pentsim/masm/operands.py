@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
-from pentsim.isa import registers
+from pentsim.isa import mnemonics, registers
 from pentsim.isa.registers import Register
 from pentsim.masm import ast
 from pentsim.masm.errors import MasmError, SourceLoc
@@ -299,14 +299,16 @@ _POPPING_FORM = {"fadd": "faddp", "fsub": "fsubp", "fsubr": "fsubrp", "fmul": "f
 _ARITH_X87 = set(_POPPING_FORM) | set(_POPPING_FORM.values())
 
 
-def expand_implied(mnemonic: str, ops: list) -> tuple[str, list]:
+def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]:
     """Make MASM's implied operands explicit, so the encoder and interpreter see them.
 
     `FADD` alone is `FADDP ST(1), ST` (and likewise FSUB, FSUBR, FMUL, FDIV, FDIVR);
     `FADDP` alone is `FADDP ST(1), ST`; `FADD ST(i)` is `FADD ST, ST(i)`; `FXCH`, `FCOM`
     and `FCOMP` alone mean ST(1). `IMUL r, imm` is `IMUL r, r, imm`; `RET 0` is `RET`
-    (MSVC prints `ret 0` for a plain C3).
+    (MSVC prints `ret 0` for a plain C3). String instructions: see `string_operands`.
     """
+    if mnemonic in mnemonics.SIZED_BY_OPERANDS or mnemonic in mnemonics.STRING:
+        return string_operands(mnemonic, ops, loc)
     if not ops:
         if mnemonic in _POPPING_FORM:
             return _POPPING_FORM[mnemonic], [_ST1, _ST]
@@ -322,6 +324,90 @@ def expand_implied(mnemonic: str, ops: list) -> tuple[str, list]:
     if mnemonic == "ret" and len(ops) == 1 and isinstance(ops[0], Imm) and ops[0].value == 0:
         return mnemonic, []
     return mnemonic, ops
+
+
+# ---- string instructions --------------------------------------------------------------
+
+_ESI, _EDI = registers.REGISTERS["esi"], registers.REGISTERS["edi"]
+# The memory operands of each string instruction, in MASM's operand order: which register
+# addresses each, and the segment it may be written with (the default, so no prefix).
+STRING_OPERANDS = {
+    "movs": ((_EDI, "es"), (_ESI, "ds")), "cmps": ((_ESI, "ds"), (_EDI, "es")),
+    "lods": ((_ESI, "ds"),), "stos": ((_EDI, "es"),), "scas": ((_EDI, "es"),),
+}
+_SUFFIX = {1: "b", 2: "w", 4: "d"}
+
+
+def string_operands(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]:
+    """A string instruction as its sized mnemonic and its memory operands.
+
+    MASM writes them either sized with no operands (`MOVSD`, `LODSB`) or generic with
+    operands that give the size (`MOVS DWORD PTR [EDI], DWORD PTR [ESI]`, `LODS BYTE PTR
+    [ESI]`); both become the sized mnemonic with the operands made explicit, so the
+    interpreter and the timing model see the memory the instruction touches: MOVSD is
+    `movsd` with (dword [EDI], dword [ESI]). The registers are fixed by the instruction, so
+    an operand must be exactly [ESI] or [EDI] (ES: on [EDI] and DS: on [ESI] are the
+    defaults and may be written); another segment is not supported in flat code.
+    """
+    if mnemonic in mnemonics.STRING:
+        if ops:
+            raise MasmError(f"{mnemonic.upper()} takes no operands", loc,
+                            f"{mnemonic[:-1].upper()} takes them: "
+                            f"{mnemonic[:-1].upper()} {_string_usage(mnemonic[:-1])}")
+        op, size = mnemonic[:-1], {"b": 1, "w": 2, "d": 4}[mnemonic[-1]]
+        return mnemonic, [Mem(size, reg) for reg, _ in STRING_OPERANDS[op]]
+    wanted = STRING_OPERANDS[mnemonic]
+    usage = f"{mnemonic.upper()} {_string_usage(mnemonic)}"
+    if len(ops) != len(wanted):
+        raise MasmError(f"{mnemonic.upper()} needs {len(wanted)} operand(s)", loc, usage)
+    for op, (reg, segment) in zip(ops, wanted):
+        if not isinstance(op, Mem) or op.base != reg or op.index is not None or op.disp \
+                or op.symbol is not None or op.segment not in (None, segment):
+            raise MasmError(f"{mnemonic.upper()} addresses memory only at "
+                            f"{', '.join(f'[{r.name.upper()}]' for r, _ in wanted)}", loc,
+                            usage)
+    sizes = {op.size for op in ops if op.size}
+    if len(sizes) != 1 or not sizes <= set(_SUFFIX):
+        raise MasmError(f"{mnemonic.upper()} needs one operand size: BYTE, WORD or DWORD PTR",
+                        loc, usage)
+    (size,) = sizes
+    return mnemonic + _SUFFIX[size], [Mem(size, reg) for reg, _ in wanted]
+
+
+# LOCK is allowed only on these, and only with a memory destination (Intel SDM Vol. 2,
+# "LOCK"); anything else raises #UD on the CPU.
+LOCKABLE = frozenset({"add", "adc", "and", "btc", "btr", "bts", "cmpxchg", "cmpxchg8b", "dec",
+                      "inc", "neg", "not", "or", "sbb", "sub", "xor", "xadd", "xchg"})
+_REPEATS = {"rep": ("movs", "lods", "stos"), "repe": ("cmps", "scas"), "repne": ("cmps", "scas")}
+
+
+def prefix_for(written: str | None, mnemonic: str, ops: list, loc: SourceLoc) -> str | None:
+    """The prefix a listing wrote, checked against the instruction it precedes.
+
+    REP goes with MOVS, LODS and STOS; REPE/REPZ and REPNE/REPNZ with CMPS and SCAS (REP
+    before CMPS or SCAS is the same byte, F3h, so it is REPE there, as the CPU reads it).
+    LOCK goes with a read-modify-write of memory (`LOCKABLE`).
+    """
+    if written is None:
+        return None
+    prefix = mnemonics.PREFIXES[written]
+    op = mnemonic[:-1] if mnemonic in mnemonics.STRING else None
+    if prefix == "lock":
+        if mnemonic in LOCKABLE and ops and isinstance(ops[0], Mem):
+            return prefix
+        raise MasmError(f"LOCK cannot precede {mnemonic.upper()} with these operands", loc,
+                        "LOCK needs a memory destination: ADD, ADC, AND, BTC, BTR, BTS, "
+                        "CMPXCHG, CMPXCHG8B, DEC, INC, NEG, NOT, OR, SBB, SUB, XOR, XADD, XCHG")
+    if prefix == "rep" and op in _REPEATS["repe"]:
+        return "repe"
+    if op in _REPEATS[prefix]:
+        return prefix
+    hint = "REP goes with MOVS, LODS and STOS; REPE and REPNE with CMPS and SCAS"
+    raise MasmError(f"{written.upper()} cannot precede {mnemonic.upper()}", loc, hint)
+
+
+def _string_usage(op: str) -> str:
+    return ", ".join(f"DWORD PTR [{reg.name.upper()}]" for reg, _ in STRING_OPERANDS[op])
 
 
 # ---- data initialisers ---------------------------------------------------------------

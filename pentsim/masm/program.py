@@ -114,7 +114,8 @@ class Instr:
 
     `mnemonic` is the canonical name (JZ becomes JE); `written` is the name in the source.
     `text` is the normalised form printed by `pentsim parse`, which assembles back to the
-    same bytes.
+    same bytes. `rep` is the repeat prefix the instruction carries ('rep', 'repe' or
+    'repne'; F3h/F2h is also the first byte of `encoding`), `lock` the LOCK prefix (F0h).
     """
 
     index: int
@@ -127,6 +128,8 @@ class Instr:
     text: str
     proc: str | None = None
     regions: tuple[str, ...] = ()
+    rep: str | None = None
+    lock: bool = False
 
     @property
     def length(self) -> int:

@@ -73,10 +73,14 @@ def effects(instr: Instr) -> Effects:
 
 
 def _implied(instr: Instr, reads: set[str], writes: set[str]) -> None:
-    """Implicit operands that depend on the form: one-operand MUL/IMUL/DIV, XCHG, and the
+    """Implicit operands that depend on the form: one-operand MUL/IMUL/DIV, XCHG, the
     short MOV moffs,accumulator store, which the pairing logic treats as writing the
-    accumulator (timing reference §2.2, "MOV [mem],accum quirk", [A00 §26.13])."""
+    accumulator (timing reference §2.2, "MOV [mem],accum quirk", [A00 §26.13]), and ECX,
+    which a REP/REPE/REPNE prefix reads and counts down."""
     m, ops = instr.mnemonic, instr.operands
+    if instr.rep is not None:
+        reads.add("ecx")
+        writes.add("ecx")
     if m in ("mul", "imul", "div", "idiv") and len(ops) == 1:
         small = isinstance(ops[0], Reg) and ops[0].reg.size == 1 or \
             isinstance(ops[0], Mem) and ops[0].size == 1

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from functools import cache
 
+from pentsim.isa.mnemonics import STRING
 from pentsim.masm.program import SIZE_NAMES, Imm, Instr, Mem, Reg, Target
 
 
@@ -46,7 +47,10 @@ def keystone_text(instr: Instr) -> str:
             ptr = f"{SIZE_NAMES[op.size]} ptr " if op.size else ""
             ops.append(f"{ptr}{seg}[{' + '.join(terms)}]".replace("+ -", "- "))
     mnemonic = {"fwait": "wait"}.get(instr.mnemonic, instr.mnemonic)
-    return f"{mnemonic} {', '.join(ops)}".strip()
+    if instr.mnemonic in STRING:
+        mnemonic = instr.mnemonic[:-1]  # keystone knows MOVSD only as SSE2: say MOVS + operands
+    prefix = f"{instr.rep} " if instr.rep else "lock " if instr.lock else ""
+    return f"{prefix}{mnemonic} {', '.join(ops)}".strip()
 
 
 def disassemble(code: bytes, address: int) -> str:

@@ -207,3 +207,35 @@ def test_immediates_take_their_low_bits_when_the_rest_is_all_ones(code, encoding
 def test_real_overflows_stay_errors(code, bits):
     with pytest.raises(MasmError, match=f"does not fit in {bits} bits"):
         _program(code=code)
+
+
+# ---- prefixes and string instructions -------------------------------------------------------
+
+
+def test_string_operand_forms_become_the_sized_mnemonic():
+    p = _program(code="movs dword ptr [edi], dword ptr [esi]\n lods byte ptr ds:[esi]\n"
+                      " stos word ptr es:[edi]\n cmpsb\n rep scas dword ptr [edi]")
+    assert [i.mnemonic for i in p.instructions[:5]] == ["movsd", "lodsb", "stosw", "cmpsb",
+                                                          "scasd"]
+    assert [i.encoding.hex() for i in p.instructions[:5]] == ["a5", "ac", "66ab", "a6",
+                                                                "f3af"]
+    movsd = p.instructions[0]
+    assert [(o.size, o.base.name) for o in movsd.operands] == [(4, "edi"), (4, "esi")]
+    assert p.instructions[4].rep == "repe" and p.instructions[4].text == "repe scasd"
+
+
+@pytest.mark.parametrize("code, message", [
+    ("movs dword ptr [edi], dword ptr [ebx]", r"MOVS addresses memory only at \[EDI\], \[ESI\]"),
+    ("lods byte ptr [esi+1]", r"LODS addresses memory only at \[ESI\]"),
+    ("lods byte ptr fs:[esi]", r"LODS addresses memory only at \[ESI\]"),
+    ("movs dword ptr [edi], word ptr [esi]", "MOVS needs one operand size"),
+    ("lods [esi]", "LODS needs one operand size"),
+    ("movsb byte ptr [edi], byte ptr [esi]", "MOVSB takes no operands"),
+    ("rep add eax, ebx", "REP cannot precede ADD"),
+    ("repne movsb", "REPNE cannot precede MOVSB"),
+    ("lock add eax, ebx", "LOCK cannot precede ADD with these operands"),
+    ("lock mov dword ptr [esi], eax", "LOCK cannot precede MOV"),
+])
+def test_string_and_prefix_errors(code, message):
+    with pytest.raises(MasmError, match=message):
+        _program(code=code)

@@ -40,6 +40,18 @@ SAMPLES = {
     "movq": ["mm0, mm1", "mm2, qword ptr [esi]", "qword ptr [edi], mm3", "buf, mm4",
              "mm5, buf"],
 }
+SAMPLES |= {
+    "movs": ["dword ptr [edi], dword ptr [esi]", "byte ptr es:[edi], byte ptr ds:[esi]"],
+    "cmps": ["word ptr [esi], word ptr [edi]"], "lods": ["byte ptr [esi]", "dword ptr [esi]"],
+    "stos": ["word ptr es:[edi]", "dword ptr [edi]"], "scas": ["byte ptr [edi]"],
+}
+# Prefixed forms: every prefix spelling, and REP before CMPS (the same byte as REPE).
+PREFIXED = [
+    "rep movsb", "rep movsw", "rep movsd", "rep lodsb", "rep stosw", "rep stosd",
+    "repe cmpsb", "repz cmpsd", "repne scasb", "repnz scasw", "rep cmpsw", "repe scasd",
+    "rep movs dword ptr [edi], dword ptr [esi]", "lock add dword ptr [esi], eax",
+    "lock inc byte ptr [esi]", "lock xor word ptr [esi+8], 5", "lock not dword ptr [esi]",
+]
 for _m in ("add", "adc", "sub", "sbb", "and", "or", "xor", "cmp"):
     SAMPLES[_m] = ["eax, ebx", "cx, [esi]", "[esi], al", "eax, 1", "eax, 1000",
                    "dword ptr [esi+8], 8", "w, 12345678h", "al, 7"]
@@ -68,6 +80,7 @@ def _listing() -> str:
                 ops = f"back_{len(lines)}"
                 lines.append(f"{ops}:")
             lines.append(f"    {spelling} {ops}")
+    lines += [f"    {text}" for text in PREFIXED]
     return "\n".join(lines + ["END"]) + "\n"
 
 
@@ -75,6 +88,16 @@ def test_every_mnemonic_has_samples_or_takes_no_operands():
     program = assemble_text(_listing())
     assembled = {i.written for i in program.instructions}
     assert assembled == set(mnemonics.ALL_SPELLINGS)
+
+
+def test_prefixes_are_on_the_instruction_and_first_in_its_bytes():
+    program = assemble_text(_listing())
+    prefixed = program.instructions[-len(PREFIXED):]
+    assert [i.rep or ("lock" if i.lock else None) for i in prefixed] == [
+        "rep", "rep", "rep", "rep", "rep", "rep", "repe", "repe", "repne", "repne", "repe",
+        "repe", "rep", "lock", "lock", "lock", "lock"]
+    first = {"rep": 0xF3, "repe": 0xF3, "repne": 0xF2, None: 0xF0}
+    assert all(i.encoding[0] == first[i.rep] for i in prefixed)
 
 
 def test_every_sample_encodes_as_keystone_does():

@@ -409,6 +409,11 @@ _EXTENSIONS = (  # name, asm, sizes, written register, its compared bits, value
 )
 
 
+def _cmc(size: int, eax: int, ecx: int, edx: int, eflags: int) -> Expected:
+    """CMC: CF complemented, every other flag kept (Intel SDM Vol. 2, "CMC")."""
+    return Expected((0, 0, 0, eflags ^ alu.CF), (0, 0, 0, alu.STATUS))
+
+
 def _setcc(cc: str) -> Model:
     return flagless(0, 0xFF, lambda s, a, c, d, f: int(alu.condition(cc, f)))
 
@@ -444,6 +449,7 @@ def _catalogue() -> list[OpSpec]:
         OpSpec(name, asm, sizes, flagless(reg, mask, fn), _TWO)
         for name, asm, sizes, reg, mask, fn in _EXTENSIONS
     ]
+    specs.append(OpSpec("cmc", "cmc", (32,), _cmc, _FLAGS))
     for cc in alu.CONDITION_CODES:
         jump = f"mov eax, 1; j{cc} jcc_taken; mov eax, 0; jcc_taken:"
         specs.append(OpSpec(f"set{cc}", f"set{cc} al", (8,), _setcc(cc), _FLAGS))
