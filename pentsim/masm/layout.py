@@ -17,6 +17,7 @@ from pathlib import Path
 
 from pentsim.isa import mnemonics, registers
 from pentsim.masm import ast
+from pentsim.masm.decode import decode
 from pentsim.masm.encode import encode
 from pentsim.masm.errors import MasmError, SourceLoc, did_you_mean
 from pentsim.masm.operands import (
@@ -382,7 +383,6 @@ class _Layout:
     def _program(self) -> Program:
         images = {key: SegmentImage(seg.name, seg.base, bytearray(seg.size), seg.is_code)
                   for key, seg in self.segments.items()}
-        instructions: list[Instr] = []
         data_items: list[DataItem] = []
         for item in self.items:
             image = images[item.segment.name.lower()]
@@ -390,19 +390,16 @@ class _Layout:
             st = item.statement
             if isinstance(st, ast.Instruction):
                 image.data[offset:offset + len(item.encoding)] = item.encoding
-                instructions.append(Instr(
-                    len(instructions), item.address, item.mnemonic, st.mnemonic,
-                    item.operands, item.encoding, st.loc,
-                    _text(item.mnemonic, item.operands, item.prefix), item.proc, item.regions,
-                    rep=item.prefix if item.prefix != "lock" else None,
-                    lock=item.prefix == "lock",
-                ))
             elif isinstance(st, ast.DataDef):
                 data = self._data_bytes(item)
                 image.data[offset:offset + len(data)] = data
                 data_items.append(DataItem(item.address, st.name, st.kind, data, st.loc))
             elif isinstance(st, ast.Align) and image.is_code:
                 image.data[offset:offset + item.size] = b"\x90" * item.size
+        instructions: list[Instr] = []
+        for key, seg in self.segments.items():
+            if seg.is_code:
+                instructions += self._code(seg, images[key], len(instructions))
         symbols = {self.label_names[k]: self._symbol(k) for k in self.labels}
         for key, defs in self.equates.items():
             st = defs[-1][1]
@@ -416,6 +413,62 @@ class _Layout:
             raise MasmError(f"END names {entry}, which is not defined", None)
         return Program(self.path, instructions, list(images.values()), symbols, procs,
                        data_items, entry, self.files)
+
+
+    # ---- code: assembled instructions, and the bytes between them decoded ----------------
+    def _code(self, seg: _Seg, image: SegmentImage, first: int) -> list[Instr]:
+        """The instructions of one code segment, in address order, covering every byte.
+
+        Data (DB, DW, …) and ALIGN padding in code are decoded (`masm/decode.py`) and run
+        like any instruction. Decoding may run on into the next statement's bytes (`DB 66h`
+        before `mov eax, ebx` is one instruction, `mov ax, bx`); an assembled instruction
+        taken in whole that way is replaced by the decoded one. A label inside a decoded
+        instruction, or a decoded instruction that ends inside an assembled one, is an error.
+        """
+        out: list[Instr] = []
+        labels = {item.address: self.label_names[key] for key, item in self.labels.items()
+                  if item.segment is seg}
+        pos = seg.base
+        for item in seg.items:
+            st = item.statement
+            if not isinstance(st, ast.Instruction | ast.DataDef | ast.Align) or not item.size:
+                continue
+            end = item.address + item.size
+            if end <= pos:
+                continue  # taken in whole by a decoded instruction before it
+            if isinstance(st, ast.Instruction):
+                if item.address < pos:
+                    raise MasmError(f"the bytes before this instruction decode into one that "
+                                    f"ends inside it (at {pos:#010x})", st.loc,
+                                    "a DB of prefixes or opcodes must make whole instructions")
+                out.append(Instr(
+                    first + len(out), item.address, item.mnemonic, st.mnemonic,
+                    item.operands, item.encoding, st.loc,
+                    _text(item.mnemonic, item.operands, item.prefix), item.proc, item.regions,
+                    rep=item.prefix if item.prefix != "lock" else None,
+                    lock=item.prefix == "lock",
+                ))
+                pos = end
+                continue
+            at = max(pos, item.address)
+            while at < end:
+                d = decode(bytes(image.data[at - image.base:]), at, st.loc, labels)
+                after = at + d.length
+                inside = [name for address, name in labels.items() if at < address < after]
+                if inside:
+                    raise MasmError(f"label {inside[0]} is inside the instruction decoded from "
+                                    f"the bytes at {at:#010x}", st.loc,
+                                    "a jump there would run other bytes than the ones at it")
+                prefix = d.rep or ("lock" if d.lock else None)
+                out.append(Instr(
+                    first + len(out), at, d.mnemonic, d.mnemonic, d.operands,
+                    bytes(image.data[at - image.base:after - image.base]), st.loc,
+                    _text(d.mnemonic, d.operands, prefix), item.proc, item.regions,
+                    rep=d.rep, lock=d.lock, from_data=True,
+                ))
+                at = after
+            pos = at
+        return out
 
 
 def _real_text(x) -> str | None:

@@ -76,6 +76,7 @@ def _where(loc) -> str:
 
 
 _DIRECTIVE_FOR_UNIT = {1: "DB", 2: "DW", 4: "DD", 6: "DF", 8: "DQ", 10: "DT"}
+_TYPE_FOR_UNIT = {1: "BYTE", 2: "WORD", 4: "DWORD", 6: "FWORD", 8: "QWORD", 10: "TBYTE"}
 
 
 def to_source(program: Program) -> str:
@@ -83,6 +84,8 @@ def to_source(program: Program) -> str:
 
     Data keeps its element size (REAL4 becomes DD of the same bits), procedures their
     PROC/ENDP, and region markers are re-emitted where an instruction's regions change.
+    An instruction decoded from data in a code segment is written as its bytes (a DB, with
+    the instruction as a comment), so it decodes the same again.
     """
     out = [".586", ".MMX", ".MODEL FLAT"]
     labels: dict[int, list[str]] = {}
@@ -106,6 +109,13 @@ def to_source(program: Program) -> str:
         for at, kind, item in items:
             if at > address:
                 out.append(f"    DB {at - address} DUP(0)")
+            if kind == 0 and seg.is_code:
+                # data in code runs as the instructions decoded from it (emitted below as
+                # their bytes); a name on it stays a data label of its unit
+                if item.name:
+                    unit = units.get((at, item.name), 1)
+                    out.append(f"{item.name} LABEL {_TYPE_FOR_UNIT.get(unit, 'BYTE')}")
+                continue
             if kind == 0:
                 unit = units.get((at, item.name), 1) if item.name else 1
                 if len(item.data) % unit:
@@ -124,7 +134,11 @@ def to_source(program: Program) -> str:
             if at in starts:
                 out.append(f"{starts[at]} PROC")
             out += [f"{name}:" for name in labels.get(at, [])]
-            out.append(f"    {item.text}")
+            if item.from_data:
+                out.append(f"    DB {', '.join(f'{b:03X}h' for b in item.encoding)}"
+                           f"    ; {item.text}")
+            else:
+                out.append(f"    {item.text}")
             address = item.next_address
         out += ["; PMMX-END"] * len(regions)
         out += [f"{name} ENDP" for name in ends.get(address, [])]

@@ -116,6 +116,8 @@ class Instr:
     `text` is the normalised form printed by `pentsim parse`, which assembles back to the
     same bytes. `rep` is the repeat prefix the instruction carries ('rep', 'repe' or
     'repne'; F3h/F2h is also the first byte of `encoding`), `lock` the LOCK prefix (F0h).
+    `from_data` marks an instruction the CPU decodes from bytes the listing wrote as data
+    (or ALIGN padding) in a code segment; its `loc` is that data's line.
     """
 
     index: int
@@ -130,6 +132,7 @@ class Instr:
     regions: tuple[str, ...] = ()
     rep: str | None = None
     lock: bool = False
+    from_data: bool = False  # decoded from DB/DW/… bytes or ALIGN padding in code
 
     @property
     def length(self) -> int:
