@@ -17,6 +17,7 @@ from functools import cache
 import iced_x86 as iced
 from iced_x86 import OpCodeOperandKind as K
 
+from pentsim.isa.mnemonics import STRING
 from pentsim.isa.registers import st
 from pentsim.masm.errors import MasmError, SourceLoc
 from pentsim.masm.program import SIZE_NAMES, Imm, Mem, Operand, Reg, Target
@@ -88,6 +89,10 @@ def _accepts(kind: int, op: Operand, form: Form) -> bool:
     if isinstance(op, Imm):
         return _imm_fits(kind, op.value, form)
     if isinstance(op, Target):
+        if op.distance == "short":
+            return kind == K.BR32_1
+        if op.distance == "near":
+            return kind == K.BR32_4
         return kind in _BRANCH_KINDS
     return False
 
@@ -182,17 +187,39 @@ def build(form: Form, ops: tuple[Operand, ...]) -> iced.Instruction:
 
 def encode_one(form: Form, ops: tuple[Operand, ...], address: int) -> bytes | None:
     """The bytes of `form` at `address`, or None if it cannot encode (a branch too far)."""
-    encoder = iced.Encoder(32)
     try:
-        encoder.encode(build(form, ops), address)
+        return encode_one_instruction(build(form, ops), address)
     except ValueError:
         return None
+
+
+_PREFIX_BYTES = {None: b"", "rep": b"\xf3", "repe": b"\xf3", "repne": b"\xf2", "lock": b"\xf0"}
+
+
+def encode(mnemonic: str, ops: tuple[Operand, ...], address: int, loc: SourceLoc,
+           prefix: str | None = None) -> tuple[bytes, tuple[Operand, ...]]:
+    """The shortest encoding of the instruction at `address`, and its sized operands.
+
+    A REP/REPE/REPNE or LOCK prefix comes first, before an operand-size prefix (`rep
+    movsw` is F3 66 A5), as MASM emits a prefix the listing writes before the mnemonic.
+    """
+    head = _PREFIX_BYTES[prefix]
+    if mnemonic in STRING:
+        code = encode_one_instruction(getattr(iced.Instruction, f"create_{mnemonic}")(32),
+                                      address + len(head))
+        return head + code, ops
+    code, sized = _encode_matching(mnemonic, ops, address + len(head), loc)
+    return head + code, sized
+
+
+def encode_one_instruction(instruction: iced.Instruction, address: int) -> bytes:
+    encoder = iced.Encoder(32)
+    encoder.encode(instruction, address)
     return bytes(encoder.take_buffer())
 
 
-def encode(mnemonic: str, ops: tuple[Operand, ...], address: int,
-           loc: SourceLoc) -> tuple[bytes, tuple[Operand, ...]]:
-    """The shortest encoding of the instruction at `address`, and its sized operands."""
+def _encode_matching(mnemonic: str, ops: tuple[Operand, ...], address: int,
+                     loc: SourceLoc) -> tuple[bytes, tuple[Operand, ...]]:
     found = candidates(mnemonic, ops)
     if not found and mnemonic in _SYMMETRIC:
         found = candidates(mnemonic, ops[::-1])  # `test eax, [esi]` is TEST r/m32, r32
@@ -217,8 +244,10 @@ def encode(mnemonic: str, ops: tuple[Operand, ...], address: int,
         if code is not None and (best is None or len(code) < len(best[0])):
             best = (code, _sized(ops, form))
     if best is None:
+        forced = any(isinstance(o, Target) and o.distance == "short" for o in ops)
         raise MasmError(f"{mnemonic.upper()} target is out of range", loc,
-                        "LOOP and JECXZ reach only -128..127 bytes")
+                        "SHORT reaches only -128..127 bytes: drop SHORT" if forced else
+                        "LOOP, LOOPcc and JECXZ reach only -128..127 bytes")
     return best
 
 

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
-from pentsim.isa import registers
+from pentsim.isa import mnemonics, registers
 from pentsim.isa.registers import Register
 from pentsim.masm import ast
 from pentsim.masm.errors import MasmError, SourceLoc
@@ -24,17 +25,27 @@ PTR_SIZES = {
 }
 
 
+class Term(NamedTuple):
+    """One register of an address and its scale; `scaled` when the listing wrote `*n`
+    (even `*1`), which makes it the index, as MASM and keystone read `[ebx*1+8]`."""
+
+    reg: Register
+    scale: int = 1
+    scaled: bool = False
+
+
 @dataclass
 class Linear:
     """const + sum(reg * scale) [+ a symbol's address], with MASM's type attributes."""
 
     const: int = 0
-    regs: list[tuple[Register, int]] = field(default_factory=list)
+    regs: list[Term] = field(default_factory=list)
     symbol: Symbol | None = None
     memory: bool = False
     size: int | None = None
     segment: str | None = None
     register_only: Register | None = None  # a bare register (or ST(i)) as the whole operand
+    distance: str | None = None  # SHORT / NEAR PTR / FAR PTR on a jump target
 
     def is_constant(self) -> bool:
         return not self.regs and self.symbol is None and not self.memory and \
@@ -64,7 +75,7 @@ def evaluate(expr: ast.Expr, scope: Scope, loc: SourceLoc) -> Linear:
             reg = registers.lookup(name)
             if reg is not None:
                 if reg.kind == "gpr" and reg.size == 4:
-                    return Linear(regs=[(reg, 1)], register_only=reg)
+                    return Linear(regs=[Term(reg)], register_only=reg)
                 return Linear(register_only=reg)
             found = scope.lookup(name, name_loc)
             if isinstance(found, int):
@@ -93,6 +104,10 @@ def evaluate(expr: ast.Expr, scope: Scope, loc: SourceLoc) -> Linear:
                                 "segment overrides are CS:, DS:, ES:, FS:, GS: or SS:")
             lin = evaluate(operand, scope, loc)
             lin.memory, lin.segment, lin.register_only = True, segment, None
+            return lin
+        case ast.Distance(distance, operand):
+            lin = evaluate(operand, scope, loc)
+            lin.distance = distance
             return lin
         case ast.Offset(operand):
             lin = evaluate(operand, scope, loc)
@@ -164,8 +179,9 @@ def _binop(op: str, a: Linear, b: Linear, loc: SourceLoc) -> Linear:
         for reg_side, const_side in ((a, b), (b, a)):
             if reg_side.regs and const_side.is_constant() and len(reg_side.regs) == 1 \
                     and reg_side.const == 0 and reg_side.symbol is None:
-                reg, scale = reg_side.regs[0]
-                return Linear(regs=[(reg, scale * const_side.const)], memory=reg_side.memory)
+                reg, scale, _ = reg_side.regs[0]
+                return Linear(regs=[Term(reg, scale * const_side.const, True)],
+                              memory=reg_side.memory)
     x, y = _constant(a, op, loc), _constant(b, op, loc)
     if op in ("/", "mod") and y == 0:
         raise MasmError("division by zero in a constant expression", loc)
@@ -181,17 +197,32 @@ def _binop(op: str, a: Linear, b: Linear, loc: SourceLoc) -> Linear:
 
 def to_operand(lin: Linear, loc: SourceLoc, branch: bool) -> Operand | Mem:
     """Decide what kind of operand a Linear is. Memory may still lack a size (size 0)."""
+    if lin.distance is not None:
+        _check_distance(lin, loc, branch)
     if lin.register_only is not None and not lin.memory:
         return Reg(lin.register_only)
     if branch and lin.symbol is not None and lin.symbol.kind == "code" and not lin.memory \
             and not lin.regs:
-        return Target(lin.const & 0xFFFFFFFF, lin.symbol.name)
+        return Target(lin.const & 0xFFFFFFFF, lin.symbol.name, lin.distance)
     if lin.symbol is not None and lin.symbol.kind == "extern":
         raise MasmError(f"{lin.symbol.name} is EXTERN: pentsim runs only what the listing "
                         "defines", loc, "define it in this file or INCLUDE the file that does")
     if lin.memory or (lin.symbol is not None and lin.symbol.kind == "code"):
         return _memory(lin, loc)
     return Imm(_wrap32(lin.const, loc))
+
+
+def _check_distance(lin: Linear, loc: SourceLoc, branch: bool) -> None:
+    """SHORT and NEAR PTR choose a jump's encoding; FAR PTR would leave the flat segment."""
+    word = "SHORT" if lin.distance == "short" else f"{lin.distance.upper()} PTR"
+    if not branch:
+        raise MasmError(f"{word} applies only to a jump or call target", loc)
+    if lin.distance == "far":
+        raise MasmError("far jumps and calls are not supported in flat user code", loc,
+                        "in the flat model every label is near: drop FAR PTR")
+    if lin.symbol is None or lin.symbol.kind != "code" or lin.memory or lin.regs:
+        raise MasmError(f"{word} needs a code label", loc,
+                        "an indirect jump through a register or memory has no distance")
 
 
 def _memory(lin: Linear, loc: SourceLoc) -> Mem:
@@ -206,35 +237,47 @@ def _memory(lin: Linear, loc: SourceLoc) -> Mem:
     return Mem(lin.size or 0, base, index, scale, disp, segment, symbol, addend)
 
 
-def _address_registers(regs: list[tuple[Register, int]], loc: SourceLoc):
-    for reg, _ in regs:
-        if reg.kind != "gpr" or reg.size != 4:
-            raise MasmError(f"{reg} cannot be used in an address", loc,
+def _address_registers(regs: list[Term], loc: SourceLoc):
+    """(base, index, scale) of an address, the way MASM assigns them.
+
+    Two registers stay two registers, even the same one twice: `[ebx+ebx]` is base EBX +
+    index EBX (8D 04 1B for LEA, 3 bytes), not `[ebx*2]` with a 32-bit displacement. A
+    register written with a scale (`*1` included) is the index; of two unscaled ones the
+    first is the base, unless it is ESP, which can only be a base. Only a third term of the
+    same register is folded into a scale (`[eax+ebx+eax]` is `[ebx+eax*2]`).
+    """
+    for term in regs:
+        if term.reg.kind != "gpr" or term.reg.size != 4:
+            raise MasmError(f"{term.reg} cannot be used in an address", loc,
                             "pentsim supports 32-bit addressing: use EAX…EDI")
-    merged: dict[str, tuple[Register, int]] = {}
-    for reg, scale in regs:
-        prev = merged.get(reg.name)
-        merged[reg.name] = (reg, scale + (prev[1] if prev else 0))
-    terms = list(merged.values())
-    if len(terms) == 1 and terms[0][1] in (3, 5, 9):  # [ebx+ebx*2]: base + index*(n-1)
-        reg, scale = terms[0]
+    terms = list(regs)
+    if len(terms) > 2:
+        merged: dict[str, Term] = {}
+        for term in regs:
+            prev = merged.get(term.reg.name)
+            merged[term.reg.name] = term if prev is None else \
+                Term(term.reg, prev.scale + term.scale, True)
+        terms = list(merged.values())
+    if len(terms) == 1 and terms[0].scale in (3, 5, 9):  # [ebx*3]: base + index*(n-1)
+        reg, scale, _ = terms[0]
         return reg, reg, scale - 1
     if len(terms) > 2:
         raise MasmError("an address can use at most two registers", loc)
     if not terms:
         return None, None, 1
     if len(terms) == 1:
-        reg, scale = terms[0]
-        if scale == 1:
+        reg, scale, scaled = terms[0]
+        if scale == 1 and not scaled:
             return reg, None, 1
-        terms = [(None, 1), (reg, scale)]
+        terms = [Term(None, 1), terms[0]]  # type: ignore[arg-type]
     else:
-        terms.sort(key=lambda t: t[1])  # the scaled register (if any) is the index
-        if terms[1][1] == 1 and terms[1][0].name == "esp":
+        # the scaled register (if any) is the index: sort by (scale, written with a scale)
+        terms.sort(key=lambda t: (t.scale, t.scaled))
+        if not terms[1].scaled and terms[1].reg.name == "esp":
             terms.reverse()  # ESP can only be a base
-        if terms[0][1] != 1:
+        if terms[0].scale != 1 or terms[0].scaled and terms[1].scaled:
             raise MasmError("only one register in an address can be scaled", loc)
-    (base, _), (index, scale) = terms[0], terms[1]
+    (base, _, _), (index, scale, _) = terms[0], terms[1]
     if scale not in (1, 2, 4, 8):
         raise MasmError(f"scale {scale} is not 1, 2, 4 or 8", loc)
     if index is not None and index.name == "esp":
@@ -256,14 +299,16 @@ _POPPING_FORM = {"fadd": "faddp", "fsub": "fsubp", "fsubr": "fsubrp", "fmul": "f
 _ARITH_X87 = set(_POPPING_FORM) | set(_POPPING_FORM.values())
 
 
-def expand_implied(mnemonic: str, ops: list) -> tuple[str, list]:
+def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]:
     """Make MASM's implied operands explicit, so the encoder and interpreter see them.
 
     `FADD` alone is `FADDP ST(1), ST` (and likewise FSUB, FSUBR, FMUL, FDIV, FDIVR);
     `FADDP` alone is `FADDP ST(1), ST`; `FADD ST(i)` is `FADD ST, ST(i)`; `FXCH`, `FCOM`
     and `FCOMP` alone mean ST(1). `IMUL r, imm` is `IMUL r, r, imm`; `RET 0` is `RET`
-    (MSVC prints `ret 0` for a plain C3).
+    (MSVC prints `ret 0` for a plain C3). String instructions: see `string_operands`.
     """
+    if mnemonic in mnemonics.SIZED_BY_OPERANDS or mnemonic in mnemonics.STRING:
+        return string_operands(mnemonic, ops, loc)
     if not ops:
         if mnemonic in _POPPING_FORM:
             return _POPPING_FORM[mnemonic], [_ST1, _ST]
@@ -279,6 +324,90 @@ def expand_implied(mnemonic: str, ops: list) -> tuple[str, list]:
     if mnemonic == "ret" and len(ops) == 1 and isinstance(ops[0], Imm) and ops[0].value == 0:
         return mnemonic, []
     return mnemonic, ops
+
+
+# ---- string instructions --------------------------------------------------------------
+
+_ESI, _EDI = registers.REGISTERS["esi"], registers.REGISTERS["edi"]
+# The memory operands of each string instruction, in MASM's operand order: which register
+# addresses each, and the segment it may be written with (the default, so no prefix).
+STRING_OPERANDS = {
+    "movs": ((_EDI, "es"), (_ESI, "ds")), "cmps": ((_ESI, "ds"), (_EDI, "es")),
+    "lods": ((_ESI, "ds"),), "stos": ((_EDI, "es"),), "scas": ((_EDI, "es"),),
+}
+_SUFFIX = {1: "b", 2: "w", 4: "d"}
+
+
+def string_operands(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]:
+    """A string instruction as its sized mnemonic and its memory operands.
+
+    MASM writes them either sized with no operands (`MOVSD`, `LODSB`) or generic with
+    operands that give the size (`MOVS DWORD PTR [EDI], DWORD PTR [ESI]`, `LODS BYTE PTR
+    [ESI]`); both become the sized mnemonic with the operands made explicit, so the
+    interpreter and the timing model see the memory the instruction touches: MOVSD is
+    `movsd` with (dword [EDI], dword [ESI]). The registers are fixed by the instruction, so
+    an operand must be exactly [ESI] or [EDI] (ES: on [EDI] and DS: on [ESI] are the
+    defaults and may be written); another segment is not supported in flat code.
+    """
+    if mnemonic in mnemonics.STRING:
+        if ops:
+            raise MasmError(f"{mnemonic.upper()} takes no operands", loc,
+                            f"{mnemonic[:-1].upper()} takes them: "
+                            f"{mnemonic[:-1].upper()} {_string_usage(mnemonic[:-1])}")
+        op, size = mnemonic[:-1], {"b": 1, "w": 2, "d": 4}[mnemonic[-1]]
+        return mnemonic, [Mem(size, reg) for reg, _ in STRING_OPERANDS[op]]
+    wanted = STRING_OPERANDS[mnemonic]
+    usage = f"{mnemonic.upper()} {_string_usage(mnemonic)}"
+    if len(ops) != len(wanted):
+        raise MasmError(f"{mnemonic.upper()} needs {len(wanted)} operand(s)", loc, usage)
+    for op, (reg, segment) in zip(ops, wanted):
+        if not isinstance(op, Mem) or op.base != reg or op.index is not None or op.disp \
+                or op.symbol is not None or op.segment not in (None, segment):
+            raise MasmError(f"{mnemonic.upper()} addresses memory only at "
+                            f"{', '.join(f'[{r.name.upper()}]' for r, _ in wanted)}", loc,
+                            usage)
+    sizes = {op.size for op in ops if op.size}
+    if len(sizes) != 1 or not sizes <= set(_SUFFIX):
+        raise MasmError(f"{mnemonic.upper()} needs one operand size: BYTE, WORD or DWORD PTR",
+                        loc, usage)
+    (size,) = sizes
+    return mnemonic + _SUFFIX[size], [Mem(size, reg) for reg, _ in wanted]
+
+
+# LOCK is allowed only on these, and only with a memory destination (Intel SDM Vol. 2,
+# "LOCK"); anything else raises #UD on the CPU.
+LOCKABLE = frozenset({"add", "adc", "and", "btc", "btr", "bts", "cmpxchg", "cmpxchg8b", "dec",
+                      "inc", "neg", "not", "or", "sbb", "sub", "xor", "xadd", "xchg"})
+_REPEATS = {"rep": ("movs", "lods", "stos"), "repe": ("cmps", "scas"), "repne": ("cmps", "scas")}
+
+
+def prefix_for(written: str | None, mnemonic: str, ops: list, loc: SourceLoc) -> str | None:
+    """The prefix a listing wrote, checked against the instruction it precedes.
+
+    REP goes with MOVS, LODS and STOS; REPE/REPZ and REPNE/REPNZ with CMPS and SCAS (REP
+    before CMPS or SCAS is the same byte, F3h, so it is REPE there, as the CPU reads it).
+    LOCK goes with a read-modify-write of memory (`LOCKABLE`).
+    """
+    if written is None:
+        return None
+    prefix = mnemonics.PREFIXES[written]
+    op = mnemonic[:-1] if mnemonic in mnemonics.STRING else None
+    if prefix == "lock":
+        if mnemonic in LOCKABLE and ops and isinstance(ops[0], Mem):
+            return prefix
+        raise MasmError(f"LOCK cannot precede {mnemonic.upper()} with these operands", loc,
+                        "LOCK needs a memory destination: ADD, ADC, AND, BTC, BTR, BTS, "
+                        "CMPXCHG, CMPXCHG8B, DEC, INC, NEG, NOT, OR, SBB, SUB, XOR, XADD, XCHG")
+    if prefix == "rep" and op in _REPEATS["repe"]:
+        return "repe"
+    if op in _REPEATS[prefix]:
+        return prefix
+    hint = "REP goes with MOVS, LODS and STOS; REPE and REPNE with CMPS and SCAS"
+    raise MasmError(f"{written.upper()} cannot precede {mnemonic.upper()}", loc, hint)
+
+
+def _string_usage(op: str) -> str:
+    return ", ".join(f"DWORD PTR [{reg.name.upper()}]" for reg, _ in STRING_OPERANDS[op])
 
 
 # ---- data initialisers ---------------------------------------------------------------
