@@ -43,6 +43,10 @@ class TimingClass:
     fx: bool = False
     store_early: bool = False
     mmx_external: bool = False  # an MMX op that touches memory or a GPR: U only [A00 §10.1]
+    # A REP string instruction: `clocks` + `per_iteration` x the iterations it ran, which
+    # the model counts from its memory accesses (`accesses` per iteration).
+    per_iteration: int = 0
+    accesses: int = 0
 
     @property
     def result_latency(self) -> int:
@@ -50,6 +54,9 @@ class TimingClass:
 
 
 _INT = "A00 §28.1"
+# String instructions: clocks alone, and REP's base + per-iteration clocks [A00 §28.1].
+_STRING = {"lods": (2, 7, 3), "stos": (3, 10, 1), "movs": (4, 12, 1), "scas": (4, 9, 4),
+           "cmps": (5, 8, 4)}
 _X87 = "A00 §28.2"
 _MMX = "A00 §10.1 rule 10, §28.3"
 _ALU = frozenset({"add", "sub", "and", "or", "xor"})
@@ -132,10 +139,18 @@ def _integer(instr: Instr) -> TimingClass:
         size = instr.operands[0].reg.size if first == "r" else instr.operands[0].size
         table = {1: 17, 2: 25, 4: 41} if m == "div" else {1: 22, 2: 30, 4: 46}
         return TimingClass("NP", table[size], _INT)
+    if m[:-1] in _STRING and m[-1] in "bwd":
+        alone, base, per = _STRING[m[:-1]]
+        accesses = 2 if m[:-1] in ("movs", "cmps") else 1
+        if instr.rep is None:
+            return TimingClass("NP", alone, _INT, "rm")
+        return TimingClass("NP", base, _INT + f" (REP: {base}+{per}n)", "rm",
+                           per_iteration=per, accesses=accesses)
     fixed = {
         "movzx": ("NP", 3), "movsx": ("NP", 3), "lea": ("UV", 1), "nop": ("UV", 1),
         "cbw": ("NP", 3), "cwde": ("NP", 3), "cwd": ("NP", 2), "cdq": ("NP", 2),
-        "clc": ("NP", 2), "stc": ("NP", 2), "cld": ("NP", 2), "std": ("NP", 2),
+        "clc": ("NP", 2), "stc": ("NP", 2), "cmc": ("NP", 2), "cld": ("NP", 2),
+        "std": ("NP", 2),
         "loop": ("NP", 5), "jecxz": ("NP", 4),
     }
     if m in fixed:

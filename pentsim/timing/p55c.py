@@ -51,6 +51,20 @@ def _aligned(address: int, size: int) -> bool:
     return address % (4 if size in (4, 6) else 8) == 0
 
 
+def _string_bank_conflicts(mnemonic: str, accesses: tuple) -> int:
+    """Iterations of REP MOVS / REP CMPS that hit one cache bank twice in a clock [A00
+    §26.3]: MOVS reads the next element while it writes this one, a conflict when
+    (ESI + size - EDI) is divisible by 32; CMPS reads both in one clock, a conflict when
+    bits 2-4 of ESI and EDI match."""
+    reads = [a for a, _, write in accesses if not write] if mnemonic.startswith("movs") else \
+        [a for a, _, _ in accesses[0::2]]
+    others = [a for a, _, write in accesses if write] if mnemonic.startswith("movs") else \
+        [a for a, _, _ in accesses[1::2]]
+    if mnemonic.startswith("movs"):
+        return sum(1 for nxt, dst in zip(reads[1:], others) if (nxt - dst) % 32 == 0)
+    return sum(1 for src, dst in zip(reads, others) if (src >> 2) & 7 == (dst >> 2) & 7)
+
+
 class P55CModel:
     """The full model. Caches, BTB and decode state persist across `run` calls (warm runs)."""
 
@@ -109,6 +123,8 @@ class P55CModel:
                 members = [k]
                 issue_clock, stalls = self._start(members, steps)
                 duration = self.cost[ui]
+                if duration < 0:  # data-dependent: a REP string instruction
+                    duration = self._repeat_clocks(info[ui], steps[k][1])
                 self._commit(members, steps, issue_clock, duration)
                 append((k, info[ui].instr, "U", issue_clock, duration, None,
                         tuple(stalls[0]) if stalls[0] else (),
@@ -261,13 +277,17 @@ class P55CModel:
                 stalls[j].append(Stall("FPU busy", self.multiplier_free - start, "integer "
                                        "multiply waits for FDIV/FSQRT (one FP multiplier)"))
                 start = self.multiplier_free
-            if agi and s.address_regs:
-                reg = self._agi(s)
+            j += 1
+        if agi and start == self.clock:  # a slot already delayed has its address in time
+            j = 0
+            for member in members:
+                s = info[steps[member][0]]
+                reg = self._agi(s) if s.address_regs else None
                 if reg:  # one clock for the whole slot (lockstep)
                     stalls[j].append(Stall("AGI", 1, f"AGI {reg.upper()}"))
                     start += 1
-                    agi = False
-            j += 1
+                    break
+                j += 1
         if steps[members[0]][1] or (len(members) == 2 and steps[members[1]][1]):
             start = self._memory_waits(members, steps, start, stalls)
         return start, stalls
@@ -375,6 +395,14 @@ class P55CModel:
                                            f"read at {address:#x}"))
         if extras is not None:
             start += self._combined_extra(extras, stalls)
+        if len(members) == 1 and on["imperfect.bank"]:
+            s = self.info[steps[members[0]][0]]
+            if s.tc.accesses == 2:  # REP MOVS / REP CMPS
+                conflicts = _string_bank_conflicts(s.instr.mnemonic, steps[members[0]][1])
+                if conflicts:
+                    stalls[0].append(Stall("bank conflict", conflicts, "REP string: source "
+                                           "and destination in one cache bank"))
+                    start += conflicts
         if len(members) == 2 and on["imperfect.bank"]:
             a, b = steps[members[0]][1], steps[members[1]][1]
             if a and b and any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in a for y in b):
@@ -530,12 +558,20 @@ class P55CModel:
     def _clocks(self, s: StaticInfo) -> int:
         """Clocks the instruction holds its pipe when issued alone; x87 instructions release
         it when their trailing overlap clocks begin (the overlap is the hardware's, not a
-        rule: `x87.latency` governs only the waits for results and for the FPU)."""
+        rule: `x87.latency` governs only the waits for results and for the FPU). -1 marks
+        a cost that depends on the run (`_repeat_clocks`)."""
+        if s.tc.per_iteration:
+            return -1
         if s.instr.mnemonic == "fxch" and not self.on["x87.fxch"]:
             return 0
         if s.family == "x87":
             return max(1, s.tc.clocks - s.tc.int_overlap)
         return s.tc.clocks
+
+    def _repeat_clocks(self, s: StaticInfo, accesses: tuple) -> int:
+        """A REP string instruction: base + per-iteration clocks for the iterations its
+        memory accesses show [A00 §28.1]."""
+        return s.tc.clocks + s.tc.per_iteration * (len(accesses) // s.tc.accesses)
 
     # ---- after the slot ---------------------------------------------------------------
     def _commit(self, members: list[int], steps, start: int, duration: int) -> None:

@@ -195,14 +195,14 @@ def test_w07_two_way_cache_thrashes_on_the_p54c_only():
 
 
 def test_w09_cld_hides_the_rep_prefix_and_a_far_cld_does_not():
-    # A00 §12 (P5): CLD (2 clocks) right before REP MOVSD hides its prefix clock; with four
-    # NOPs (two 1-clock pairs) between them, REP MOVSD pays it: far - near = 2 + 1.
+    # A00 §12 (P5): CLD (2 clocks) right before REP MOVSD hides its prefix clock; with six
+    # NOPs (three 1-clock pairs) between them, REP MOVSD pays it: far - near = 3 + 1.
     def prefix_stalls(region: str) -> int:
         return _region("w09_prefix_shadow.asm", region, "p54c").stalls["prefix decode"]
     near = _region("w09_prefix_shadow.asm", "near", "p54c").clocks
     far = _region("w09_prefix_shadow.asm", "far", "p54c").clocks
     assert (prefix_stalls("near"), prefix_stalls("far")) == (0, 1)
-    assert far - near == 3
+    assert far - near == 4
 
 
 def test_w39_mov_bx_costs_one_and_a_half_to_two_cycles():

@@ -1,5 +1,6 @@
 ; W29: loop 1.13, DAXPY in x87 [A00 ex. 1.13]. Stated: 6 clocks per element. P5/PMMX, L1,
-; DA/X/Y doubles aligned.
+; DA/X/Y doubles aligned. `DSIZE PTR` (DSIZE = 8) is written QWORD PTR, which is what
+; it means: pentsim takes only a type name before PTR.
 .586
 .MODEL FLAT
 .DATA
@@ -23,17 +24,17 @@ DSIZE   = 8                                      ; data size
         SUB     ECX, EAX                         ; -N
         LEA     EDI, [EDI+DSIZE*EAX]             ; point to end of Y
         JZ      SHORT L3                         ; test for N = 0
-        FLD     DSIZE PTR [DA]
-        FMUL    DSIZE PTR [ESI+DSIZE*ECX]        ; DA * X[0]
+        FLD     QWORD PTR [DA]
+        FMUL    QWORD PTR [ESI+DSIZE*ECX]        ; DA * X[0]
         JMP     SHORT L2                         ; jump into loop
-L1:     FLD     DSIZE PTR [DA]
-        FMUL    DSIZE PTR [ESI+DSIZE*ECX]        ; DA * X[i]
+L1:     FLD     QWORD PTR [DA]
+        FMUL    QWORD PTR [ESI+DSIZE*ECX]        ; DA * X[i]
         FXCH                                     ; get previous result
-        FSTP    DSIZE PTR [EDI+DSIZE*ECX-DSIZE]  ; store Y[i]
-L2:     FSUBR   DSIZE PTR [EDI+DSIZE*ECX]        ; subtract from Y[i]
+        FSTP    QWORD PTR [EDI+DSIZE*ECX-DSIZE]  ; store Y[i]
+L2:     FSUBR   QWORD PTR [EDI+DSIZE*ECX]        ; subtract from Y[i]
         INC     ECX                              ; increment index
         JNZ     L1                               ; loop
-        FSTP    DSIZE PTR [EDI+DSIZE*ECX-DSIZE]  ; store last result
+        FSTP    QWORD PTR [EDI+DSIZE*ECX-DSIZE]  ; store last result
 L3:
 ; PMMX-END
         CLD
