@@ -1,7 +1,8 @@
 ; W9: prefix shadowing on the P5 [A00 §12]. `CLD / REP MOVSD`: the REP prefix decodes in the
 ; 2nd clock of the 2-clock CLD; with CLD far from it (here, three 1-clock pairs in between:
 ; the prefix decoder works at most three slots ahead) the REP costs 1 clock more.
-; `CMP DWORD PTR [EBX],0 / MOV EAX,0 / SETNZ AL`: the 0Fh of SETNZ decodes in the 2nd clock of the 2-clock CMP: no extra clock on the P54C.
+; `CMP DWORD PTR [EBX],0 / MOV EAX,0 / SETNZ AL`: the 0Fh of SETNZ decodes in the 2nd clock
+; of the 2-clock CMP: no extra clock on the P54C.
 .586
 .MODEL FLAT
 .DATA
