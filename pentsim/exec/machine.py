@@ -10,7 +10,7 @@ the compiled closures.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,13 +57,17 @@ class Trace:
     """The dynamic instruction stream of one call, stored compactly, read as records."""
 
     def __init__(self, program: Program, steps: list[tuple[int, tuple, int]],
-                 start_cw: int = 0x037F, cw_loads: dict[int, int] | None = None):
+                 start_cw: int = 0x037F, cw_loads: dict[int, int] | None = None,
+                 notes: dict[int, int] | None = None):
         self.program = program
         self.steps = steps  # (instruction index, ((address, size, is_write), ...), next index)
         # the x87 control word at the start and the steps whose FLDCW changed it: FDIV's
         # clocks follow its precision control (timing reference §7)
         self.start_cw = start_cw
         self.cw_loads = cw_loads or {}
+        # step -> what a probe (`Machine(probes=…)`) read just before that step ran: the
+        # operand values some instructions' clocks depend on (timing/operands.py)
+        self.notes = notes or {}
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -121,8 +125,12 @@ class CallResult:
 class Machine:
     """A program mapped into memory with a stack, its code compiled, ready for calls."""
 
-    def __init__(self, program: Program, trace: bool = False):
+    def __init__(self, program: Program, trace: bool = False,
+                 probes: Mapping[int, Callable[[CpuState, Memory], int]] | None = None):
+        """`probes`: instruction index -> a function of the state before it runs, whose
+        result a traced run records in `Trace.notes` for that step."""
         self.program = program
+        self.probes = dict(probes or {})
         self.memory: Memory = TracingMemory() if trace else Memory()
         self.tracing = trace
         for seg in program.segments:
@@ -298,12 +306,16 @@ class Machine:
         loads = self.memory.cw_loads  # type: ignore[attr-defined]
         steps: list[tuple[int, tuple, int]] = []
         cw_at: dict[int, int] = {}
+        notes: dict[int, int] = {}
+        probes, state, memory = self.probes, self.state, self.memory
         start_cw = self.state.cw
         append = steps.append
         i = pc
         try:
             for _ in range(limit):
                 i = pc
+                if probes and i in probes:
+                    notes[len(steps)] = probes[i](state, memory)
                 pc = ops[i]()
                 append((i, tuple(log), pc))
                 log.clear()
@@ -312,7 +324,7 @@ class Machine:
         except Halt:
             append((i, tuple(log), -1))
             log.clear()
-            return len(steps), Trace(self.program, steps, start_cw, cw_at)
+            return len(steps), Trace(self.program, steps, start_cw, cw_at, notes)
         except ExecFault:
             self._pc = i
             raise

@@ -6,6 +6,7 @@ from collections.abc import Mapping, Sequence
 
 from pentsim.exec.machine import DEFAULT_MAX_STEPS, CallResult, Machine, Trace
 from pentsim.masm.program import Program
+from pentsim.timing.operands import probes
 from pentsim.timing.options import RULES, Options, Rule
 from pentsim.timing.p55c import P55CModel
 from pentsim.timing.simple import CountModel, PairingModel
@@ -30,7 +31,7 @@ def time_call(program: Program, entry: str | None = None, model: str = "full",
               max_steps: int = DEFAULT_MAX_STEPS) -> tuple[Timeline, CallResult]:
     """Run `entry` with a Trace and time it: a first call (cold caches, empty BTB), or with
     `warm` the second of two calls on the same machine, the first warming the model."""
-    machine = Machine(program, trace=True)
+    machine = Machine(program, trace=True, probes=probes(program))
     for where, data in (memory or {}).items():
         machine.write(where, data)
     for name, value in (regs or {}).items():

@@ -47,6 +47,10 @@ class TimingClass:
     # the model counts from its memory accesses (`accesses` per iteration).
     per_iteration: int = 0
     accesses: int = 0
+    # FDIV/FSQRT (unit 'divider'): the clocks of its end a following divide may overlap,
+    # and the class that applies when the dividend / radicand is zero (it finishes early).
+    divide_overlap: int = 0
+    early: TimingClass | None = None
 
     @property
     def result_latency(self) -> int:
@@ -199,6 +203,14 @@ _FX = frozenset({"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom"
                  "fdivrp"})
 
 
+# Zero operands finish early: FDIV 0/x 6 clocks, not overlapping the next divide; FSQRT(0)
+# 4 clocks, the next divide in its last clock (P54C measurements, lines 587 and 594).
+_EARLY_FDIV = TimingClass("NP", 6, "P54C-M 587 (FDIV80 0.0/x: L 6, T 6)", unit="divider",
+                          int_overlap=5, fp_overlap=2, fx=True)
+_EARLY_FSQRT = TimingClass("NP", 4, "P54C-M 594 (FSQRT80 0.0: L 4, T 3)", unit="divider",
+                           int_overlap=3, fp_overlap=2, divide_overlap=1)
+
+
 def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
     m, k = instr.mnemonic, _kinds(instr)
     mem = k[0] == "m" if k else False
@@ -215,15 +227,21 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
         return TimingClass("NP", 3, _X87, int_overlap=2, fp_overlap=2, fx=True)
     if m in ("fdiv", "fdivr", "fdivp", "fdivrp"):
         clocks = {24: 19, 53: 33, 64: 39}[precision_bits]
-        return TimingClass("NP", clocks, _X87 + " (19/33/39 by precision control)",
-                           int_overlap=clocks - 1, fp_overlap=2, fx=True)
+        return TimingClass("NP", clocks, _X87 + " (19/33/39 by precision control); the next "
+                           "divide may start in its last clock, and a zero dividend takes 6 "
+                           "(P54C-M 584-587)", unit="divider", int_overlap=clocks - 1,
+                           fp_overlap=2, fx=True, divide_overlap=1, early=_EARLY_FDIV)
+    if m == "fsqrt":
+        return TimingClass("NP", 70, _X87 + "; the next divide may start in its last clock, and "
+                           "a zero operand takes 4 (P54C-M 591-594)", unit="divider",
+                           int_overlap=69, fp_overlap=2, divide_overlap=1, early=_EARLY_FSQRT)
     fixed = {
         "fild": (3, 2, 2), "fist": (6, 0, 0), "fistp": (6, 0, 0), "fldz": (2, 0, 0),
         "fld1": (2, 0, 0), "fldpi": (5, 2, 2), "fnstsw": (2, 0, 0), "fstsw": (2, 0, 0),
         "fldcw": (8, 0, 0), "fnstcw": (2, 0, 0), "fstcw": (2, 0, 0), "fchs": (1, 0, 0),
         "fabs": (1, 0, 0), "fcom": (1, 0, 0), "fcomp": (1, 0, 0), "fcompp": (1, 0, 0),
         "fiadd": (6, 2, 2), "fisub": (6, 2, 2), "fimul": (6, 2, 2), "ftst": (1, 0, 0),
-        "frndint": (9, 0, 0), "fsqrt": (70, 69, 2), "fxch": (1, 0, 0), "fninit": (12, 0, 0),
+        "frndint": (9, 0, 0), "fxch": (1, 0, 0), "fninit": (12, 0, 0),
         "finit": (12, 0, 0), "fwait": (1, 0, 0),
     }
     clocks, int_ov, fp_ov = fixed[m]

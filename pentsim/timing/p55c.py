@@ -21,6 +21,7 @@ from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
 from pentsim.timing.cache import Cache
 from pentsim.timing.classes import timing_class
+from pentsim.timing.operands import ZERO
 from pentsim.timing.options import RULES, Options
 from pentsim.timing.static import StaticInfo, static_table
 from pentsim.timing.timeline import Stall, Timeline
@@ -97,7 +98,7 @@ class P55CModel:
         self.fdiv_classes: dict = {}
         self.duration_cache: dict[tuple[int, int], int] = {}
         # registers each instruction writes -> whether as a stack op (no AGI on ESP after it)
-        self.written = [{reg: s.stack_writer and reg == "esp" for reg in s.writes}
+        self.written = [{reg: reg in s.agi_free for reg in s.writes}
                         for s in self.info]
 
     # ---- the run ----------------------------------------------------------------------
@@ -147,6 +148,7 @@ class P55CModel:
         self.clock = 0  # earliest start of the next slot
         self.precision = _PRECISION[(trace.start_cw >> 8) & 3]  # x87 PC: FDIV's clocks
         self.cw_loads = trace.cw_loads  # step -> control word its FLDCW loaded
+        self.notes = trace.notes  # step -> operand facts (timing/operands.py)
         # register -> (clock its value is ready, line of its writer): the end of its slot
         self.ready: dict[str, tuple[int, int]] = {}
         # the registers whose value is ready later than that (MMX multiply results)
@@ -158,6 +160,7 @@ class P55CModel:
         self.last_fmul = -10
         self.last_fp_end = -10  # the clock after the last FP instruction (FNSTSW's wait)
         self.multiplier_free = 0  # integer MUL/IMUL may start (after FDIV/FSQRT)
+        self.divider_free = 0  # the next FDIV/FSQRT may start
         self.top = 0
         self.after_emms = False
         self.last_mode = ""  # "mmx" or "x87": the family of the last such instruction
@@ -340,6 +343,10 @@ class P55CModel:
             stalls.append(Stall("FPU busy", wait, "FNSTSW waits 4 clocks after an FP "
                                 "instruction"))
             start += wait
+        if s.tc.unit == "divider" and self.divider_free > start:
+            stalls.append(Stall("FPU busy", self.divider_free - start, "the divider is busy "
+                                "until the last clock of the previous FDIV/FSQRT"))
+            start = self.divider_free
         if s.instr.mnemonic in ("fmul", "fmulp") and self.last_fmul + 2 > start:
             stalls.append(Stall("FPU busy", self.last_fmul + 2 - start,
                                 "FMUL cannot start in the clock after an FMUL"))
@@ -366,8 +373,8 @@ class P55CModel:
             stack_writer = self.prev_writes.get(reg)
             if stack_writer is None:
                 continue
-            if reg == "esp" and stack_writer:
-                continue  # ESP changed by PUSH/POP/CALL/RET is predicted: no AGI [A00 §9]
+            if stack_writer:
+                continue  # ESP of PUSH/POP/CALL/RET (predicted [A00 §9]), ESI/EDI of a string op
             return reg
         return None
 
@@ -610,7 +617,7 @@ class P55CModel:
                                                 f"line {s.instr.loc.line}")
                 continue
             if s.family == "x87":
-                self._commit_fp(s, start)
+                self._commit_fp(s, start, self.notes.get(member))
             self.after_emms = s.instr.mnemonic == "emms"
             self.last_mode = s.family
         self.prev_writes = prev
@@ -623,7 +630,7 @@ class P55CModel:
             # `end + penalty` (the penalty is the refill of the stages before EX)
             self.redirect = end + penalty - self.refill
 
-    def _commit_fp(self, s: StaticInfo, start: int) -> None:
+    def _commit_fp(self, s: StaticInfo, start: int, note: int | None) -> None:
         if s.kind == "fxch":  # a rename: the pending results move with the registers
             a, b = self.top & 7, (self.top + s.fp_reads[1]) & 7
             self.fp_ready[a], self.fp_ready[b] = self.fp_ready[b], self.fp_ready[a]
@@ -631,13 +638,16 @@ class P55CModel:
         tc = s.tc
         if s.instr.mnemonic in _FDIV:  # 19/33/39 clocks by the precision in force [A00 §28.2]
             tc = self._fdiv_class(s)
+        if note == ZERO and tc.early is not None:  # a zero operand finishes early
+            tc = tc.early
         if self.on["x87.latency"]:
             self.fp_free = start + max(1, tc.clocks - tc.fp_overlap)
             if s.instr.mnemonic not in ("fnstsw", "fstsw", "fnstcw", "fstcw", "fldcw"):
                 self.last_fp_end = start + max(1, tc.clocks - tc.int_overlap)
-            if s.instr.mnemonic in ("fdiv", "fdivr", "fdivp", "fdivrp", "fsqrt"):
+            if tc.unit == "divider":
                 # FDIV and FSQRT use the FP multiplier that integer MUL/IMUL need [GPBB ch.63]
                 self.multiplier_free = start + tc.clocks
+                self.divider_free = start + tc.clocks - tc.divide_overlap
         if s.instr.mnemonic in ("fmul", "fmulp"):
             self.last_fmul = start
         if s.instr.mnemonic in ("fninit", "finit"):

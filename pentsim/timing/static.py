@@ -39,6 +39,10 @@ class StaticInfo:
     flags_written: int
     stack_op: bool  # PUSH/POP/CALL/RET: implicit ESP, predicted by the hardware
     stack_writer: bool  # writes ESP in the way that causes no AGI (not RET imm)
+    # registers it writes without causing an AGI: ESP of PUSH/POP/CALL/RET (predicted,
+    # A00 §9) and ESI/EDI of a string instruction (stepped by the string unit: LODS's 2
+    # clocks back to back, A00 §28.1, measured 2.1 on a P54C)
+    agi_free: frozenset[str]
     op66: int  # 66h/67h prefixes
     seg_prefixes: int  # segment override prefixes
     other_prefixes: int  # REP/LOCK
@@ -137,6 +141,8 @@ def static_info(instr: Instr, options: Options) -> StaticInfo:
         flags_read=fx.flags_read,
         flags_written=fx.flags_written, stack_op=stack,
         stack_writer=stack and not (row.kind == "ret" and instr.operands),
+        agi_free=frozenset({"esp"} if stack and not (row.kind == "ret" and instr.operands)
+                           else {"esi", "edi"} if row.kind == "string" else ()),
         op66=op66, seg_prefixes=seg, other_prefixes=other, has_0f=has_0f,
         prefix_kinds=kinds,
         length=instr.length, disp_and_imm=_disp_and_imm(instr),

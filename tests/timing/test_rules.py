@@ -458,6 +458,25 @@ def test_agi__non_esp_register_written_by_pop():
     assert r.gap(1, 2) == 2 and only_stall(r[2], "AGI").detail == "AGI ESI"
 
 
+def test_agi__none_after_a_string_instructions_own_pointer_step():
+    # LODSB steps ESI itself; the next LODSB reads it without an AGI: 2 clocks apart, as
+    # Agner's LODS 2 (A00 §28.1) and the P54C measurement (LODSB 2.1, docs/data/) say.
+    r = run("    lodsb\n    lodsb\n    lodsb")
+    assert r.gap(0, 1) == 2 and r.gap(1, 2) == 2 and not r.body_stalls("AGI")
+
+
+def test_agi__absorbed_when_the_slot_is_late_anyway():
+    # "The address has to wait 1 extra clock" only if its slot would issue in the clock right
+    # after the writer [§3]: P54C `ADD EBX,4 / MOV AX,[EBX]` (66h: a decode clock, 1 here
+    # because nothing before it hides it): MOV AX issues 2 after ADD with a prefix-decode
+    # stall and no AGI. The same without the prefix: an AGI (MOV EAX,[EBX] 2 after ADD).
+    r = run("    neg ecx\n    neg edx\n    add ebx, 4\n    mov ax, [ebx]", cpu="p54c", warm=True)
+    assert r.gap(2, 3) == 2 and [s.reason for s in r[3].stalls] == ["prefix decode"]
+    r = run("    neg ecx\n    neg edx\n    add ebx, 4\n    mov eax, [ebx]", cpu="p54c",
+            warm=True)
+    assert r.gap(2, 3) == 2 and only_stall(r[3], "AGI")
+
+
 # ---------------------------------------------------------------------------------------
 # imperfect.rm_rmw [§2.5; A00 §10.2 rule 4; GPBB ch.20]
 # ---------------------------------------------------------------------------------------
@@ -510,6 +529,16 @@ def test_imperfect_bank__same_dword_or_bank_costs_a_clock(u: str, v: str, clocks
     assert_pair(r, 1)
     assert r.gap(0, 3) == 1 + clocks
     assert r.stall_clocks("bank conflict") == clocks - 1
+
+
+def test_imperfect_bank__rep_movs_reads_the_next_element_while_writing_this_one():
+    # A00 §26.3: REP MOVS pays a clock per iteration when (ESI + size - EDI) is divisible
+    # by 32. EDI = ESI + 4, 4 dwords: the reads of elements 1-3 meet the writes of 0-2 in a
+    # bank: 3 clocks. EDI = ESI + 8: none. (EDI's lines are read first: stores hit.)
+    for edi, conflicts in ((4, 3), (8, 0)):
+        r = run(f"    lea edi, [esi+{edi}]\n    mov ecx, 4\n    neg edx\n    rep movsd",
+                warm=True)
+        assert r.stall_clocks("bank conflict") == conflicts
 
 
 # ---------------------------------------------------------------------------------------
@@ -948,6 +977,27 @@ def test_x87_latency__fdiv_follows_precision_control():
     # the next FP instruction can start at 19 - 2 = 17 after the FDIV.
     r = run("    fldcw cw24\n" + LOAD3 + "    fdiv st(1), st\n    fadd st(2), st")
     assert r.gap(4, 5) == 17
+
+
+def test_x87_latency__a_divide_waits_for_the_previous_divide():
+    # Two independent FDIVs (64-bit precision): the second starts in the last clock of the
+    # first, at 38, not at 37 like other FP instructions (P54C measurements: FDIV32 T 18 =
+    # L - 1, FDIV64 32 = 33 - 1, FSQRT 69 = 70 - 1).
+    r = run(LOAD3 + "    fdiv st(1), st\n    fdiv st(2), st")
+    assert r.gap(3, 4) == 38 and r.stall_clocks("FPU busy") == 37
+    assert "divider" in r[4].stalls[-1].detail
+
+
+def test_x87_latency__zero_dividend_and_radicand_finish_early():
+    # P54C measurements (docs/data/, lines 587, 594): FDIV with a zero dividend takes 6
+    # clocks, FSQRT of zero 4. FLDZ 0-1, FLD 2, FDIV ST(1),ST at 3 (0 / 1.5): the FADD that
+    # reads its result issues at 3 + 6; FSQRT of that zero at t, the next FSQRT at t + 4.
+    r = run("    fldz\n    fld val\n    fdiv st(1), st\n    fadd st, st(1)")
+    assert r.gap(2, 3) == 6
+    r = run("    fldz\n    fsqrt\n    fsqrt")
+    assert r.gap(1, 2) == 4
+    r = run("    fld val\n    fsqrt\n    fsqrt")  # non-zero: 70
+    assert r.gap(1, 2) == 70
 
 
 def test_x87_latency__fdiv_does_not_overlap_integer_multiply():
