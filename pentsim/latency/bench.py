@@ -95,9 +95,10 @@ def bench_for(form: Form, setup: Setup | None = None) -> Bench:
     elif m == "pop":
         unit = (Form("push", (Token("r", 4, text="r32"),)), form)
     independent = None
-    if form.mnemonic.startswith("f") and len(unit) == 1 and m not in _FLAGS_ONLY and \
-            m not in ("fxch", "fstsw", "fnstsw") and all(t.kind in ("st", "sti") for t in form.operands) and \
-            (not form.operands or form.operands[0].kind == "st"):
+    on_top = all(t.kind in ("st", "sti") for t in form.operands) and \
+        (not form.operands or form.operands[0].kind == "st")
+    if m.startswith("f") and len(unit) == 1 and on_top and m not in _FLAGS_ONLY and \
+            m not in ("fxch", "fstsw", "fnstsw"):
         independent = (form, Form("fxch", (Token("sti", 10, text="st(i)"),)))
     return Bench(unit, setup or Setup(), latency=m not in _FLAGS_ONLY, independent=independent)
 
