@@ -35,6 +35,7 @@ class Context:
         self.memory = memory
         self.index_of = {i.address: i.index for i in program.instructions}
         self.warned: set[int] = set()
+        self.tsc = [0]  # RDTSC's counter, shared by every RDTSC of the program
 
     def index(self, address: int) -> int:
         """The instruction index at `address`; a jump anywhere else is a fault."""
@@ -605,6 +606,380 @@ def _build_string(instr: Instr, row: Spec, ctx: Context) -> Op:
     return rep_compare
 
 
+# ---- the rest of the integer set ------------------------------------------------------
+
+
+def _set_status(st: CpuState, bits: int, writes: int = alu.STATUS) -> None:
+    """Write the flags in `writes` directly (for instructions that are rare enough not to
+    need a lazy record)."""
+    st.flags = (st.eflags() & ~writes) | bits
+
+
+def _build_loopcc(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """LOOPE/LOOPNE: ECX -= 1 (no flags), then jump if ECX != 0 and ZF is set/clear."""
+    st, g, nxt = ctx.state, ctx.state.gpr, _next(instr)
+    target, want = _target(instr.operands[0], ctx), row.extra["zf"]
+
+    def loopcc() -> int:
+        g[1] = (g[1] - 1) & M32
+        return target if g[1] and bool(st.eflags() & alu.ZF) == want else nxt
+    return loopcc
+
+
+def _build_xlat(instr: Instr, row: Spec, ctx: Context) -> Op:
+    g, rd, nxt = ctx.state.gpr, ctx.memory.read, _next(instr)
+
+    def xlat() -> int:
+        g[0] = (g[0] & 0xFFFFFF00) | rd((g[3] + (g[0] & 0xFF)) & M32, 1)
+        return nxt
+    return xlat
+
+
+def _build_bswap(instr: Instr, row: Spec, ctx: Context) -> Op:
+    g, n, fn, nxt = ctx.state.gpr, instr.operands[0].reg.number, row.fn, _next(instr)
+
+    def bswap() -> int:
+        g[n] = fn(g[n])
+        return nxt
+    return bswap
+
+
+def _build_bitscan(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """BSF/BSR: a zero source sets ZF and leaves the destination as it was."""
+    dst, src = instr.operands
+    get, put, fn, nxt = reader(src, ctx), writer(dst, ctx), row.fn, _next(instr)
+    record, bits = _flag_recorder(row.flags, ctx.state), bits_of(dst)
+
+    def bitscan() -> int:
+        a = get()
+        if a:
+            put(fn(a))
+        record(a, 0, 0, bits)
+        return nxt
+    return bitscan
+
+
+_BIT_OPS = {None: lambda v, m: v, "set": lambda v, m: v | m, "reset": lambda v, m: v & ~m,
+            "complement": lambda v, m: v ^ m}
+
+
+def _build_bittest(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """BT, BTS, BTR, BTC: CF = the selected bit, which BTS/BTR/BTC then set, clear or flip.
+
+    A memory destination with a register offset reaches beyond the addressed word, as the
+    CPU does (`alu.bit_offset`).
+    """
+    dst, offset = instr.operands
+    bits, nxt, op = bits_of(dst), _next(instr), row.extra["op"]
+    change, record = _BIT_OPS[op], _flag_recorder(row.flags, ctx.state)
+    get_off = reader(offset, ctx)
+    size = bits // 8
+    if isinstance(dst, Reg) or isinstance(offset, Imm):
+        get, put = reader(dst, ctx), writer(dst, ctx)
+
+        def bittest() -> int:
+            n = get_off() & (bits - 1)
+            v = get()
+            if op is not None:
+                put(change(v, 1 << n))
+            record(0, 0, (v >> n) & 1, bits)
+            return nxt
+        return bittest
+    ea, rd, wr = address_fn(dst, ctx.state.gpr), ctx.memory.read, ctx.memory.write
+    bit_offset = alu.bit_offset
+
+    def bittest_far() -> int:
+        disp, n = bit_offset(get_off(), bits, False)
+        address = (ea() + disp) & M32
+        v = rd(address, size)
+        if op is not None:
+            wr(address, size, change(v, 1 << n))
+        record(0, 0, (v >> n) & 1, bits)
+        return nxt
+    return bittest_far
+
+
+def _accumulator_access(bits: int, g: list[int]):
+    """AL/AX/EAX as a getter and a setter."""
+    mask = (1 << bits) - 1
+
+    def get() -> int:
+        return g[0] & mask
+
+    def put(v: int) -> None:
+        g[0] = (g[0] & (M32 ^ mask)) | v
+    return get, put
+
+
+def _build_cmpxchg(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """CMPXCHG: flags of CMP accumulator, destination; if equal the destination takes the
+    source, else the accumulator takes the destination. The destination is written either
+    way (with its own value when not equal), as the locked read-modify-write does."""
+    dst, src = instr.operands
+    bits, nxt, st = bits_of(dst), _next(instr), ctx.state
+    get_d, put_d, get_s = reader(dst, ctx), writer(dst, ctx), reader(src, ctx)
+    get_acc, put_acc = _accumulator_access(bits, st.gpr)
+    flags_fn, mask = row.flags.flags, (1 << bits) - 1
+
+    def cmpxchg() -> int:
+        a, d = get_acc(), get_d()
+        st.lazy = (flags_fn, a, d, (a - d) & mask, bits, 0)
+        st.lazy_writes = alu.STATUS
+        if a == d:
+            put_d(get_s())
+        else:
+            put_d(d)
+            put_acc(d)
+        return nxt
+    return cmpxchg
+
+
+def _build_cmpxchg8b(instr: Instr, row: Spec, ctx: Context) -> Op:
+    st, g, nxt = ctx.state, ctx.state.gpr, _next(instr)
+    ea, rd, wr = address_fn(instr.operands[0], g), ctx.memory.read, ctx.memory.write
+
+    def cmpxchg8b() -> int:
+        address = ea()
+        v = rd(address, 8)
+        if v == (g[2] << 32 | g[0]):
+            wr(address, 8, g[1] << 32 | g[3])
+            _set_status(st, alu.ZF, alu.ZF)
+        else:
+            wr(address, 8, v)
+            g[0], g[2] = v & M32, v >> 32
+            _set_status(st, 0, alu.ZF)
+        return nxt
+    return cmpxchg8b
+
+
+def _build_xadd(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """XADD: TEMP = SRC + DEST; SRC = DEST; DEST = TEMP (so `xadd eax, eax` doubles)."""
+    dst, src = instr.operands
+    bits, nxt, st, fn = bits_of(dst), _next(instr), ctx.state, row.fn
+    get_d, put_d, get_s, put_s = reader(dst, ctx), writer(dst, ctx), reader(src, ctx), \
+        writer(src, ctx)
+    flags_fn = row.flags.flags
+
+    def xadd() -> int:
+        d, s = get_d(), get_s()
+        r = fn(d, s, bits)
+        put_s(d)
+        put_d(r)
+        st.lazy = (flags_fn, d, s, r, bits, 0)
+        st.lazy_writes = alu.STATUS
+        return nxt
+    return xadd
+
+
+def _build_enter(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """ENTER size, level (32-bit): push EBP, copy level-1 frame pointers from the old frame,
+    push the new frame pointer, EBP = it, ESP -= size. The level is taken modulo 32
+    (Intel SDM Vol. 2, "ENTER")."""
+    size_op, level_op = instr.operands
+    frame_size, level = size_op.value & 0xFFFF, level_op.value & 31
+    g, rd, wr, nxt = ctx.state.gpr, ctx.memory.read, ctx.memory.write, _next(instr)
+
+    def push(v: int) -> None:
+        g[4] = (g[4] - 4) & M32
+        wr(g[4], 4, v)
+
+    def enter() -> int:
+        push(g[5])
+        frame = g[4]
+        if level:
+            ebp = g[5]
+            for _ in range(level - 1):
+                ebp = (ebp - 4) & M32
+                push(rd(ebp, 4))
+            push(frame)
+        g[5] = frame
+        g[4] = (g[4] - frame_size) & M32
+        return nxt
+    return enter
+
+
+def _build_leave(instr: Instr, row: Spec, ctx: Context) -> Op:
+    g, rd, nxt = ctx.state.gpr, ctx.memory.read, _next(instr)
+
+    def leave() -> int:
+        g[4] = g[5]
+        g[5] = rd(g[4], 4)
+        g[4] = (g[4] + 4) & M32
+        return nxt
+    return leave
+
+
+def _build_pusha(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """PUSHA(D): EAX, ECX, EDX, EBX, the original ESP, EBP, ESI, EDI (or their low words)."""
+    size, g, wr, nxt = row.extra["size"], ctx.state.gpr, ctx.memory.write, _next(instr)
+    mask = (1 << (8 * size)) - 1
+
+    def pusha() -> int:
+        values = [v & mask for v in g]
+        esp = g[4]
+        for v in values:
+            esp = (esp - size) & M32
+            wr(esp, size, v)
+        g[4] = esp
+        return nxt
+    return pusha
+
+
+def _build_popa(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """POPA(D): EDI, ESI, EBP, (the saved ESP is skipped), EBX, EDX, ECX, EAX."""
+    size, g, rd, nxt = row.extra["size"], ctx.state.gpr, ctx.memory.read, _next(instr)
+    keep = M32 ^ ((1 << (8 * size)) - 1)
+
+    def popa() -> int:
+        esp = g[4]
+        for n in (7, 6, 5, 4, 3, 2, 1, 0):
+            v = rd(esp, size)
+            esp = (esp + size) & M32
+            if n != 4:
+                g[n] = (g[n] & keep) | v
+        g[4] = esp
+        return nxt
+    return popa
+
+
+# EFLAGS as user code sees it: IF is set and IOPL is 0 (a user-mode process), bit 1 is 1.
+# POPF in user mode changes CF PF AF ZF SF DF OF and AC, NT, ID; IF and IOPL stay as they
+# are (Intel SDM Vol. 2, "POPF", CPL 3 > IOPL 0). TF would start single-stepping: a fault.
+_IF, _TF, _NT, _AC, _ID = 0x200, 0x100, 0x4000, 0x40000, 0x200000
+_POPF_WRITES = alu.STATUS | alu.DF | _NT | _AC | _ID
+
+
+def _build_pushf(instr: Instr, row: Spec, ctx: Context) -> Op:
+    size, st, g, wr, nxt = row.extra["size"], ctx.state, ctx.state.gpr, ctx.memory.write, \
+        _next(instr)
+    mask = (1 << (8 * size)) - 1
+
+    def pushf() -> int:
+        g[4] = (g[4] - size) & M32
+        wr(g[4], size, (st.eflags() | _IF) & mask)
+        return nxt
+    return pushf
+
+
+def _build_popf(instr: Instr, row: Spec, ctx: Context) -> Op:
+    size, st, g, rd, nxt = row.extra["size"], ctx.state, ctx.state.gpr, ctx.memory.read, \
+        _next(instr)
+    writes = _POPF_WRITES & ((1 << (8 * size)) - 1)
+
+    def popf() -> int:
+        v = rd(g[4], size)
+        if v & _TF:
+            raise ExecFault(f"{instr.mnemonic.upper()} sets TF (single-step trap), which "
+                            "pentsim does not model")
+        g[4] = (g[4] + size) & M32
+        st.flags = (st.eflags() & ~writes) | (v & writes)
+        return nxt
+    return popf
+
+
+_LAHF_BITS = alu.SF | alu.ZF | alu.AF | alu.PF | alu.CF
+
+
+def _build_lahf(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """AH = SF ZF 0 AF 0 PF 1 CF."""
+    st, g, nxt = ctx.state, ctx.state.gpr, _next(instr)
+
+    def lahf() -> int:
+        g[0] = (g[0] & 0xFFFF00FF) | ((st.eflags() & _LAHF_BITS) | 2) << 8
+        return nxt
+    return lahf
+
+
+def _build_sahf(instr: Instr, row: Spec, ctx: Context) -> Op:
+    st, g, nxt = ctx.state, ctx.state.gpr, _next(instr)
+
+    def sahf() -> int:
+        _set_status(st, (g[0] >> 8) & _LAHF_BITS, _LAHF_BITS)
+        return nxt
+    return sahf
+
+
+def _build_bcd(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """AAA, AAS, DAA, DAS (`alu`): AX and the six status flags."""
+    st, g, fn, nxt = ctx.state, ctx.state.gpr, row.fn, _next(instr)
+
+    def bcd() -> int:
+        ax, flags = fn(g[0] & 0xFFFF, st.eflags())
+        g[0] = (g[0] & 0xFFFF0000) | ax
+        _set_status(st, flags)
+        return nxt
+    return bcd
+
+
+def _build_bcd_base(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """AAM and AAD with their base (10 unless the listing gives one); AAM 0 is #DE."""
+    st, g, fn, nxt = ctx.state, ctx.state.gpr, row.fn, _next(instr)
+    base, name = instr.operands[0].value & 0xFF, row.mnemonic.upper()
+
+    def bcd_base() -> int:
+        try:
+            ax, flags = fn(g[0] & 0xFFFF, base)
+        except alu.DivideError as e:
+            raise ExecFault(f"#DE divide error: {name} {e}") from None
+        g[0] = (g[0] & 0xFFFF0000) | ax
+        _set_status(st, flags)
+        return nxt
+    return bcd_base
+
+
+# CPUID as a Pentium MMX answers it: leaf 0 gives the highest leaf (1) and "GenuineIntel";
+# leaf 1 family 5, model 4, stepping 3 (the P55C) and its features: FPU VME DE PSE TSC MSR
+# MCE CX8 MMX (EDX 008001BFh; the on-chip APIC disabled, as on a uniprocessor board). Higher
+# leaves return leaf 1, as Intel documents for inputs above the highest leaf. Fixed values:
+# a run's output must not depend on the machine that simulates it.
+_CPUID = {0: (1, 0x756E6547, 0x6C65746E, 0x49656E69), 1: (0x543, 0, 0, 0x008001BF)}
+
+
+def _build_cpuid(instr: Instr, row: Spec, ctx: Context) -> Op:
+    g, nxt = ctx.state.gpr, _next(instr)
+
+    def cpuid() -> int:
+        g[0], g[3], g[1], g[2] = _CPUID.get(g[0], _CPUID[1])
+        return nxt
+    return cpuid
+
+
+def _build_rdtsc(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """RDTSC: EDX:EAX = a counter of the RDTSCs this machine has run (1, 2, 3, …).
+
+    Why not clocks: a functional run has no clock (cycles are the timing model's, and
+    `pentsim report` is how to time code), and a run's output must be deterministic. A
+    counter that grows by one per read is both, and still lets code that waits for the TSC
+    to move, or subtracts two readings, run to the end.
+    """
+    g, nxt, tsc = ctx.state.gpr, _next(instr), ctx.tsc
+
+    def rdtsc() -> int:
+        tsc[0] += 1
+        g[0], g[2] = tsc[0] & M32, tsc[0] >> 32
+        return nxt
+    return rdtsc
+
+
+def _build_bound(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """BOUND r, m: the signed index in r must lie in [m, m+size]; else #BR, a fault here."""
+    reg, mem = instr.operands
+    bits, nxt = bits_of(reg), _next(instr)
+    size = bits // 8
+    get, ea, rd = reader(reg, ctx), address_fn(mem, ctx.state.gpr), ctx.memory.read
+    signed = alu.to_signed
+
+    def bound() -> int:
+        address = ea()
+        index = signed(get(), bits)
+        low, high = signed(rd(address, size), bits), signed(rd(address + size, size), bits)
+        if not low <= index <= high:
+            raise ExecFault(f"#BR bound range exceeded: BOUND {reg} = {index} is outside "
+                            f"[{low}, {high}]")
+        return nxt
+    return bound
+
+
 def _build_nop(instr: Instr, row: Spec, ctx: Context) -> Op:
     nxt = _next(instr)
     return lambda: nxt
@@ -1094,7 +1469,13 @@ BUILDERS: dict[str, Callable[[Instr, Spec, Context], Op]] = {
     "shift_cf": _build_shift, "double_shift": _build_double_shift,
     "multiply": _build_multiply, "imul": _build_imul, "divide": _build_divide,
     "convert": _build_convert, "setcc": _build_setcc, "flag": _build_flag, "cmc": _build_cmc,
-    "string": _build_string, "nop": _build_nop,
+    "string": _build_string, "nop": _build_nop, "loopcc": _build_loopcc, "xlat": _build_xlat,
+    "bswap": _build_bswap, "bitscan": _build_bitscan, "bittest": _build_bittest,
+    "cmpxchg": _build_cmpxchg, "cmpxchg8b": _build_cmpxchg8b, "xadd": _build_xadd,
+    "enter": _build_enter, "leave": _build_leave, "pusha": _build_pusha, "popa": _build_popa,
+    "pushf": _build_pushf, "popf": _build_popf, "lahf": _build_lahf, "sahf": _build_sahf,
+    "bcd": _build_bcd, "bcd_base": _build_bcd_base, "cpuid": _build_cpuid,
+    "rdtsc": _build_rdtsc, "bound": _build_bound,
     "jcc": _build_jcc, "jmp": _build_jmp, "call": _build_call, "ret": _build_ret,
     "loop": _build_loop, "jecxz": _build_jecxz,
     "mmx": _build_mmx, "mmx_shift": _build_mmx, "movd": _build_movd, "movq": _build_movq,

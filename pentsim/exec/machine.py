@@ -28,7 +28,7 @@ STACK_SIZE = 64 * 1024
 STACK_TOP = 0x00F00000  # the stack region is [STACK_TOP - STACK_SIZE, STACK_TOP)
 BUFFER_BASE = 0x01000000  # harness buffers are placed from here, page by page
 DEFAULT_MAX_STEPS = 50_000_000
-_BRANCH_KINDS = {"jcc", "loop", "jecxz"}
+_BRANCH_KINDS = {"jcc", "loop", "loopcc", "jecxz"}
 
 
 @dataclass(frozen=True, slots=True)

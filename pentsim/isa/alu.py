@@ -56,6 +56,14 @@ mul, imul (all forms)       SF, ZF, AF, PF              SF, ZF, PF from the low 
                                                         product (AL/AX/EAX, or the
                                                         destination); AF = 0
 div, idiv                   CF, OF, SF, ZF, AF, PF      left unchanged (no FlagRule)
+bt, bts, btr, btc           OF, SF, AF, PF              left unchanged (ZF is defined
+                                                        unchanged)
+bsf, bsr                    CF, OF, SF, AF, PF; the     flags unchanged; the destination
+                            destination if the source   unchanged (as Intel and AMD chips
+                            is 0                        both leave it)
+aaa, aas                    OF, SF, ZF, PF              SF, ZF, PF of the result AL; OF = 0
+daa, das                    OF                          0
+aam, aad                    OF, AF, CF                  0
 ==========================  ==========================  ===================================
 
 These are choices, not measurements: no one has checked them against a P55C, and modern
@@ -264,6 +272,101 @@ def movzx(value: int, from_size: int) -> int:
 
 def movsx(value: int, from_size: int, to_size: int) -> int:
     return (((value & _MASK[from_size]) ^ _SIGN[from_size]) - _SIGN[from_size]) & _MASK[to_size]
+
+
+def bswap(a: int) -> int:
+    """The four bytes of a 32-bit value in reverse order."""
+    return int.from_bytes(a.to_bytes(4, "little"), "big")
+
+
+def bsf(a: int) -> int:
+    """The index of the lowest set bit of a non-zero value."""
+    return (a & -a).bit_length() - 1
+
+
+def bsr(a: int) -> int:
+    """The index of the highest set bit of a non-zero value."""
+    return a.bit_length() - 1
+
+
+def bit_offset(offset: int, size: int, in_register: bool) -> tuple[int, int]:
+    """BT/BTS/BTR/BTC's bit operand as (byte displacement from the operand's address, bit
+    within the operand).
+
+    With a register destination, or an immediate bit offset, the offset is taken modulo the
+    operand size. With a memory destination and a register offset, the offset is a signed
+    `size`-bit number that can reach any bit of memory: the CPU addresses the operand-sized
+    word (offset >> log2(size)) words away (Intel SDM Vol. 2, "BT", operand size 16/32).
+    """
+    if in_register:
+        return 0, offset & (size - 1)
+    signed = to_signed(offset & _MASK[size], size)
+    return (signed >> (size.bit_length() - 1)) * (size // 8), signed & (size - 1)
+
+
+# The BCD adjustments: (AX, EFLAGS) -> (new AX, the six status flags). Intel SDM Vol. 2
+# pseudo-code; the host (AMD Zen 4) agrees on every defined bit. Undefined bits take the
+# values named in the table at the top of this module.
+
+
+def aaa(ax: int, eflags: int) -> tuple[int, int]:
+    adjust = (ax & 0xF) > 9 or eflags & AF
+    if adjust:
+        ax = (ax + 0x106) & 0xFFFF
+    ax &= 0xFF0F
+    return ax, _szp(ax & 0xFF, 8) | (AF | CF if adjust else 0)
+
+
+def aas(ax: int, eflags: int) -> tuple[int, int]:
+    adjust = (ax & 0xF) > 9 or eflags & AF
+    if adjust:
+        ax = (ax - 6) & 0xFFFF
+        ax = (ax - 0x100) & 0xFFFF
+    ax &= 0xFF0F
+    return ax, _szp(ax & 0xFF, 8) | (AF | CF if adjust else 0)
+
+
+def daa(ax: int, eflags: int) -> tuple[int, int]:
+    al, cf, flags = ax & 0xFF, eflags & CF, 0
+    if (al & 0xF) > 9 or eflags & AF:
+        flags |= AF | (CF if cf or al + 6 > 0xFF else 0)
+        new = (al + 6) & 0xFF
+    else:
+        new = al
+    if al > 0x99 or cf:
+        new = (new + 0x60) & 0xFF
+        flags |= CF
+    else:
+        flags &= ~CF
+    return (ax & 0xFF00) | new, flags | _szp(new, 8)
+
+
+def das(ax: int, eflags: int) -> tuple[int, int]:
+    al, cf, flags = ax & 0xFF, eflags & CF, 0
+    if (al & 0xF) > 9 or eflags & AF:
+        flags |= AF | (CF if cf or al < 6 else 0)
+        new = (al - 6) & 0xFF
+    else:
+        new = al
+    if al > 0x99 or cf:
+        new = (new - 0x60) & 0xFF
+        flags |= CF
+    return (ax & 0xFF00) | new, flags | _szp(new, 8)
+
+
+def aam(ax: int, base: int) -> tuple[int, int]:
+    """AH = AL / base, AL = AL mod base; a base of 0 is #DE."""
+    if base == 0:
+        raise DivideError("AAM with base 0")
+    al = ax & 0xFF
+    q, r = divmod(al, base)
+    return q << 8 | r, _szp(r, 8)
+
+
+def aad(ax: int, base: int) -> tuple[int, int]:
+    """AL = AL + AH * base (mod 256), AH = 0."""
+    al = (ax + (ax >> 8) * base) & 0xFF
+    return al, _szp(al, 8)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -513,6 +616,16 @@ def flags_imul(a: int, b: int, r: int, size: int, cf: int = 0) -> int:
     return f
 
 
+def flags_bt(a: int, b: int, r: int, size: int, cf: int = 0) -> int:
+    """BT, BTS, BTR, BTC: `r` is the selected bit before the instruction; it becomes CF."""
+    return r
+
+
+def flags_bitscan(a: int, b: int, r: int, size: int, cf: int = 0) -> int:
+    """BSF, BSR: ZF says the source `a` was zero."""
+    return 0 if a else ZF
+
+
 # The flags_<op> names for ops that share a function.
 flags_and = flags_or = flags_xor = flags_test = flags_logic
 flags_cmp = flags_sub
@@ -590,6 +703,8 @@ FLAG_RULES: dict[str, FlagRule] = {
     "mul": FlagRule(flags_mul, STATUS, _MUL_UNDEFINED),
     "imul_wide": FlagRule(flags_imul_wide, STATUS, _MUL_UNDEFINED),
     "imul": FlagRule(flags_imul, STATUS, _MUL_UNDEFINED),
+    "bt": FlagRule(flags_bt, CF),
+    "bsf": FlagRule(flags_bitscan, ZF),
 }
 
 # DIV and IDIV leave all six status flags undefined; pentsim leaves them unchanged.

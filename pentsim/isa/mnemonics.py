@@ -29,8 +29,11 @@ INTEGER = (
     "shl", "shr", "sar", "rol", "ror", "rcl", "rcr", "shld", "shrd",
     "mul", "imul", "div", "idiv", "cbw", "cwde", "cwd", "cdq",
     *(f"set{cc}" for cc in CONDITIONS), *(f"j{cc}" for cc in CONDITIONS),
-    "jmp", "call", "ret", "loop", "jecxz", "nop", "clc", "stc", "cmc", "cld", "std",
-    *STRING,
+    "jmp", "call", "ret", "loop", "loope", "loopne", "jecxz", "nop", "clc", "stc", "cmc",
+    "cld", "std", *STRING, "xlat", "bswap", "bsf", "bsr", "bt", "bts", "btr", "btc",
+    "cmpxchg", "cmpxchg8b", "xadd", "enter", "leave", "pusha", "pushad", "popa", "popad",
+    "pushf", "pushfd", "popf", "popfd", "lahf", "sahf", "aaa", "aas", "aam", "aad", "daa",
+    "das", "cpuid", "rdtsc", "bound",
 )
 
 MMX = (
@@ -57,6 +60,34 @@ ALIASES = {
     "sal": "shl",
     "retn": "ret",
     "wait": "fwait",
+    "loopz": "loope",
+    "loopnz": "loopne",
+    "xlatb": "xlat",
+}
+
+# What a Pentium MMX runs but 32-bit flat user code cannot use, and why: each of these is a
+# clear assembly error instead of "unknown mnemonic" (the README lists them).
+_SEGMENTS = "segment registers are not modelled: in the flat model every segment is 0..4 GiB"
+_SYSTEM = "it needs an operating system (an interrupt, a privilege level, I/O ports, or the " \
+    "descriptor tables), which a flat user-mode run has not got"
+_P6 = "it is not a Pentium MMX instruction (P6 or later)"
+UNSUPPORTED: dict[str, str] = {
+    **{m: _SEGMENTS for m in ("lds", "les", "lfs", "lgs", "lss")},
+    **{m: "far control transfers change CS, and flat code has one code segment"
+       for m in ("retf", "iret", "iretd", "jmpf", "callf")},
+    **{m: _SYSTEM for m in (
+        "int", "int3", "into", "cli", "sti", "hlt", "in", "out", "ins", "insb", "insw", "insd",
+        "outs", "outsb", "outsw", "outsd", "lgdt", "lidt", "lldt", "ltr", "lmsw", "clts",
+        "invd", "wbinvd", "invlpg", "rdmsr", "wrmsr", "rsm", "sgdt", "sidt", "sldt", "str",
+        "smsw", "lar", "lsl", "verr", "verw", "arpl")},
+    **{m: "16-bit addressing (67h: CX, SI, DI) is not supported in flat 32-bit code"
+       for m in ("jcxz", "loopw", "loopd")},
+    **{m: _P6 for m in (
+        "cmova", "cmovae", "cmovb", "cmovbe", "cmove", "cmovne", "cmovg", "cmovge", "cmovl",
+        "cmovle", "cmovo", "cmovno", "cmovp", "cmovnp", "cmovs", "cmovns", "cmovz", "cmovnz",
+        "cmovc", "cmovnc", "fcomi", "fcomip", "fucomi", "fucomip", "fcmovb", "fcmove",
+        "fcmovbe", "fcmovu", "fcmovnb", "fcmovne", "fcmovnbe", "fcmovnu", "rdpmc", "ud2",
+        "sysenter", "sysexit", "fxsave", "fxrstor")},
 }
 
 FAMILY: dict[str, str] = {

@@ -24,6 +24,7 @@ DstMode = Literal["rw", "w", "r", "none"]
 
 CF, PF, AF, ZF, SF, OF, DF = alu.CF, alu.PF, alu.AF, alu.ZF, alu.SF, alu.OF, alu.DF
 STATUS = alu.STATUS
+GPRS = ("eax", "ecx", "edx", "ebx", "esp", "ebp", "esi", "edi")
 
 # The flags each condition reads (Intel SDM Vol. 2, "Jcc").
 _COND_FLAGS = {
@@ -109,6 +110,48 @@ def _int_rows() -> list[Spec]:
         Spec("clc", "flag", dst="none", extra={"clear": CF, "set": 0}),
         Spec("stc", "flag", dst="none", extra={"clear": 0, "set": CF}),
         Spec("cmc", "cmc", dst="none", flags_read=CF),
+        Spec("loope", "loopcc", dst="r", flags_read=ZF, implicit_reads=("ecx",),
+             implicit_writes=("ecx",), extra={"zf": True}),
+        Spec("loopne", "loopcc", dst="r", flags_read=ZF, implicit_reads=("ecx",),
+             implicit_writes=("ecx",), extra={"zf": False}),
+        Spec("xlat", "xlat", dst="r", implicit_reads=("ebx", "eax"), implicit_writes=("eax",)),
+        Spec("bswap", "bswap", alu.bswap),
+        Spec("bsf", "bitscan", alu.bsf, flags=rules["bsf"]),
+        Spec("bsr", "bitscan", alu.bsr, flags=rules["bsf"]),
+        Spec("bt", "bittest", dst="r", flags=rules["bt"], extra={"op": None}),
+        Spec("bts", "bittest", flags=rules["bt"], extra={"op": "set"}),
+        Spec("btr", "bittest", flags=rules["bt"], extra={"op": "reset"}),
+        Spec("btc", "bittest", flags=rules["bt"], extra={"op": "complement"}),
+        Spec("cmpxchg", "cmpxchg", alu.sub, flags=rules["cmp"], implicit_reads=("eax",),
+             implicit_writes=("eax",)),
+        Spec("cmpxchg8b", "cmpxchg8b", implicit_reads=("eax", "edx", "ebx", "ecx"),
+             implicit_writes=("eax", "edx")),
+        Spec("xadd", "xadd", alu.add, flags=rules["add"]),
+        Spec("enter", "enter", dst="r", implicit_reads=("esp", "ebp"),
+             implicit_writes=("esp", "ebp")),
+        Spec("leave", "leave", dst="none", implicit_reads=("ebp",),
+             implicit_writes=("esp", "ebp")),
+        *(Spec(m, "pusha", dst="none", implicit_reads=GPRS, implicit_writes=("esp",),
+               extra={"size": size}) for m, size in (("pusha", 2), ("pushad", 4))),
+        *(Spec(m, "popa", dst="none", implicit_reads=("esp",), implicit_writes=GPRS,
+               extra={"size": size}) for m, size in (("popa", 2), ("popad", 4))),
+        *(Spec(m, "pushf", dst="none", flags_read=STATUS | DF, implicit_reads=("esp",),
+               implicit_writes=("esp",), extra={"size": size})
+          for m, size in (("pushf", 2), ("pushfd", 4))),
+        *(Spec(m, "popf", dst="none", implicit_reads=("esp",), implicit_writes=("esp",),
+               extra={"size": size}) for m, size in (("popf", 2), ("popfd", 4))),
+        Spec("lahf", "lahf", dst="none", flags_read=STATUS & ~OF, implicit_reads=("eax",),
+             implicit_writes=("eax",)),
+        Spec("sahf", "sahf", dst="none", implicit_reads=("eax",)),
+        *(Spec(m, "bcd", fn, dst="none", flags_read=AF | CF, implicit_reads=("eax",),
+               implicit_writes=("eax",)) for m, fn in (("aaa", alu.aaa), ("aas", alu.aas),
+                                                      ("daa", alu.daa), ("das", alu.das))),
+        *(Spec(m, "bcd_base", fn, dst="r", implicit_reads=("eax",), implicit_writes=("eax",))
+          for m, fn in (("aam", alu.aam), ("aad", alu.aad))),
+        Spec("cpuid", "cpuid", dst="none", implicit_reads=("eax",),
+             implicit_writes=("eax", "ebx", "ecx", "edx")),
+        Spec("rdtsc", "rdtsc", dst="none", implicit_writes=("eax", "edx")),
+        Spec("bound", "bound", dst="r"),
         Spec("cld", "flag", dst="none", extra={"clear": DF, "set": 0}),
         Spec("std", "flag", dst="none", extra={"clear": 0, "set": DF}),
     ]

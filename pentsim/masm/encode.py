@@ -58,8 +58,9 @@ def forms(mnemonic: str) -> tuple[Form, ...]:
 @cache
 def _index() -> dict[int, tuple[Form, ...]]:
     """All legacy-encoded, 32-bit-mode iced Codes grouped by mnemonic (built once)."""
+    # CMPXCHG486_*: the 486 A-step's CMPXCHG opcodes (0F A6/A7), invalid on a Pentium
     codes = sorted(v for k, v in vars(iced.Code).items()
-                   if not k.startswith("_") and isinstance(v, int))
+                   if not k.startswith("_") and isinstance(v, int) and "486" not in k)
     table: dict[int, list[Form]] = {}
     for code in codes:
         if code == iced.Code.INVALID:
@@ -204,6 +205,8 @@ def encode(mnemonic: str, ops: tuple[Operand, ...], address: int, loc: SourceLoc
     movsw` is F3 66 A5), as MASM emits a prefix the listing writes before the mnemonic.
     """
     head = _PREFIX_BYTES[prefix]
+    if mnemonic == "xlat":
+        return head + b"\xd7", ops  # XLAT m8: iced's operand kind (seg:[EBX+AL]) is its own
     if mnemonic in STRING:
         code = encode_one_instruction(getattr(iced.Instruction, f"create_{mnemonic}")(32),
                                       address + len(head))

@@ -49,7 +49,8 @@ PAGE = 0x1000
 DATA_SIZES = {"db": 1, "sbyte": 1, "byte": 1, "dw": 2, "sword": 2, "word": 2, "dd": 4,
               "sdword": 4, "dword": 4, "real4": 4, "df": 6, "fword": 6, "dq": 8, "qword": 8,
               "real8": 8, "dt": 10, "tbyte": 10, "real10": 10}
-_BRANCHES = {f"j{cc}" for cc in mnemonics.CONDITIONS} | {"jmp", "call", "loop", "jecxz"}
+_BRANCHES = {f"j{cc}" for cc in mnemonics.CONDITIONS} | {"jmp", "call", "loop", "loope",
+                                                          "loopne", "jecxz"}
 _MAX_PASSES = 16
 MAX_IMAGE = 64 << 20  # bytes: a listing that lays out larger than this is surely a typo
 
@@ -235,6 +236,10 @@ class _Layout:
         previous.append((position, st, here))
 
     def _check_mnemonic(self, st: ast.Instruction) -> None:
+        reason = mnemonics.UNSUPPORTED.get(st.mnemonic)
+        if reason is not None:
+            raise MasmError(f"{st.mnemonic.upper()} is not supported in flat user code: "
+                            f"{reason}", st.loc)
         if mnemonics.canonical(st.mnemonic) is None:
             hint = did_you_mean(st.mnemonic, mnemonics.ALL_SPELLINGS)
             if not st.operands:
@@ -516,9 +521,9 @@ _SHIFTS = {"shl", "shr", "sar", "rol", "ror", "rcl", "rcr", "shld", "shrd", "ret
 
 
 def _text(mnemonic: str, ops: tuple[Operand, ...], prefix: str | None = None) -> str:
-    """The instruction as MASM text; a string instruction's operands are implied by its
-    mnemonic, so they are not shown (`rep movsd`)."""
-    shown = () if mnemonic in mnemonics.STRING else ops
+    """The instruction as MASM text; a string instruction's operands (and XLAT's) are
+    implied by its mnemonic, so they are not shown (`rep movsd`)."""
+    shown = () if mnemonic in mnemonics.STRING or mnemonic == "xlat" else ops
     head = f"{prefix} {mnemonic}" if prefix else mnemonic
     return f"{head} {', '.join(_fmt(o) for o in shown)}".rstrip()
 

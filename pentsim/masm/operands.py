@@ -10,7 +10,7 @@ operand is (register, immediate, memory or branch target). MASM's implied x87 op
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 from pentsim.isa import mnemonics, registers
@@ -309,6 +309,16 @@ def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]
     """
     if mnemonic in mnemonics.SIZED_BY_OPERANDS or mnemonic in mnemonics.STRING:
         return string_operands(mnemonic, ops, loc)
+    if mnemonic == "xlat":
+        return mnemonic, _xlat_operand(ops, loc)
+    if mnemonic == "bound" and len(ops) == 2 and isinstance(ops[1], Mem):
+        # the operand is a pair of bounds (m32&32): a DWORD variable names the first one
+        return mnemonic, [ops[0], replace(ops[1], size=0)]
+    if mnemonic in ("aam", "aad") and not ops:
+        return mnemonic, [Imm(10)]  # the decimal base: D4 0A, D5 0A
+    if mnemonic == "bswap" and ops and isinstance(ops[0], Reg) and ops[0].reg.size == 2:
+        raise MasmError("BSWAP of a 16-bit register is undefined", loc,
+                        "BSWAP takes a 32-bit register")
     if not ops:
         if mnemonic in _POPPING_FORM:
             return _POPPING_FORM[mnemonic], [_ST1, _ST]
@@ -324,6 +334,20 @@ def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]
     if mnemonic == "ret" and len(ops) == 1 and isinstance(ops[0], Imm) and ops[0].value == 0:
         return mnemonic, []
     return mnemonic, ops
+
+
+_XLAT_TABLE = Mem(1, registers.REGISTERS["ebx"])
+
+
+def _xlat_operand(ops: list, loc: SourceLoc) -> list:
+    """XLAT reads the byte at [EBX + AL]; MASM's operand (`XLAT BYTE PTR [EBX]`) only names
+    the table. pentsim keeps [EBX] as the operand, so the reader sees a byte load at EBX."""
+    if ops and not (len(ops) == 1 and isinstance(ops[0], Mem) and ops[0].base == _XLAT_TABLE.base
+                    and ops[0].index is None and not ops[0].disp and ops[0].size in (0, 1)
+                    and ops[0].segment is None):
+        raise MasmError("XLAT's table is at [EBX]", loc, "write XLAT, XLATB or "
+                        "XLAT BYTE PTR [EBX]")
+    return [_XLAT_TABLE]
 
 
 # ---- string instructions --------------------------------------------------------------

@@ -75,8 +75,8 @@ def effects(instr: Instr) -> Effects:
 def _implied(instr: Instr, reads: set[str], writes: set[str]) -> None:
     """Implicit operands that depend on the form: one-operand MUL/IMUL/DIV, XCHG, the
     short MOV moffs,accumulator store, which the pairing logic treats as writing the
-    accumulator (timing reference §2.2, "MOV [mem],accum quirk", [A00 §26.13]), and ECX,
-    which a REP/REPE/REPNE prefix reads and counts down."""
+    accumulator (timing reference §2.2, "MOV [mem],accum quirk", [A00 §26.13]), ECX,
+    which a REP/REPE/REPNE prefix reads and counts down, and XADD's source register."""
     m, ops = instr.mnemonic, instr.operands
     if instr.rep is not None:
         reads.add("ecx")
@@ -90,6 +90,8 @@ def _implied(instr: Instr, reads: set[str], writes: set[str]) -> None:
             writes.add("edx")
             if m in ("div", "idiv"):
                 reads.add("edx")
+    if m == "xadd" and isinstance(ops[1], Reg) and _name(ops[1].reg):
+        writes.add(_name(ops[1].reg))  # XADD's source takes the old destination
     if m == "xchg":
         for op in ops:
             if isinstance(op, Reg) and _name(op.reg):

@@ -46,7 +46,12 @@ def keystone_text(instr: Instr) -> str:
             seg = f"{op.segment}:" if op.segment else ""
             ptr = f"{SIZE_NAMES[op.size]} ptr " if op.size else ""
             ops.append(f"{ptr}{seg}[{' + '.join(terms)}]".replace("+ -", "- "))
-    mnemonic = {"fwait": "wait"}.get(instr.mnemonic, instr.mnemonic)
+    # keystone's names: PUSHA/POPA are 16-bit in MASM (66h) but 32-bit in keystone, which
+    # names the 16-bit ones PUSHAW/POPAW; XLAT is XLATB
+    mnemonic = {"fwait": "wait", "pusha": "pushaw", "popa": "popaw",
+                "xlat": "xlatb"}.get(instr.mnemonic, instr.mnemonic)
+    if instr.mnemonic == "xlat":
+        ops = []
     if instr.mnemonic in STRING:
         mnemonic = instr.mnemonic[:-1]  # keystone knows MOVSD only as SSE2: say MOVS + operands
     prefix = f"{instr.rep} " if instr.rep else "lock " if instr.lock else ""

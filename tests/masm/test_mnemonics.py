@@ -45,6 +45,17 @@ SAMPLES |= {
     "cmps": ["word ptr [esi], word ptr [edi]"], "lods": ["byte ptr [esi]", "dword ptr [esi]"],
     "stos": ["word ptr es:[edi]", "dword ptr [edi]"], "scas": ["byte ptr [edi]"],
 }
+SAMPLES |= {
+    "bswap": ["eax", "edi"], "bsf": ["eax, ecx", "ax, word ptr [esi]"],
+    "bsr": ["edx, dword ptr [esi]"], "cmpxchg": ["ecx, edx", "byte ptr [esi], al"],
+    "cmpxchg8b": ["qword ptr [esi]", "buf"], "xadd": ["eax, ecx", "word ptr [esi], dx"],
+    "enter": ["16, 0", "1000, 3"], "aam": ["", "16"], "aad": ["", "7"],
+    "bound": ["eax, qword ptr [esi]", "eax, w"], "loope": ["short_label"],
+    "loopne": ["short_label"], "loopz": ["short_label"], "loopnz": ["short_label"],
+    "xlat": ["", "byte ptr [ebx]"],
+}
+for _m in ("bt", "bts", "btr", "btc"):
+    SAMPLES[_m] = ["eax, ecx", "ax, 5", "dword ptr [esi], 31", "word ptr [esi], cx"]
 # Prefixed forms: every prefix spelling, and REP before CMPS (the same byte as REPE).
 PREFIXED = [
     "rep movsb", "rep movsw", "rep movsd", "rep lodsb", "rep stosw", "rep stosd",
