@@ -414,6 +414,26 @@ def _cmc(size: int, eax: int, ecx: int, edx: int, eflags: int) -> Expected:
     return Expected((0, 0, 0, eflags ^ alu.CF), (0, 0, 0, alu.STATUS))
 
 
+def _bt(size: int, eax: int, ecx: int, edx: int, eflags: int) -> Expected:
+    """`bt A, C`: CF = bit (C mod size) of A (`alu.bit_offset`, `alu.flags_bt`); A kept."""
+    _, n = alu.bit_offset(ecx, size, True)
+    bit = (eax & MASK[size]) >> n & 1
+    f, fm = _flags(alu.FLAG_RULES["bt"], 0, 0, bit, size, eflags)
+    return Expected((eax, 0, 0, f), (MASK[size], 0, 0, alu.CF))
+
+
+def _bitscan(fn: Callable[[int], int]) -> Model:
+    """`bsf/bsr A, C`: A = the index of C's lowest/highest set bit; C = 0: ZF, A kept."""
+
+    def model(size: int, eax: int, ecx: int, edx: int, eflags: int) -> Expected:
+        c = ecx & MASK[size]
+        r = fn(c) if c else eax & MASK[size]
+        f, _ = _flags(alu.FLAG_RULES["bsf"], c, 0, 0, size, eflags)
+        return Expected((r, 0, 0, f), (MASK[size], 0, 0, alu.ZF))
+
+    return model
+
+
 def _setcc(cc: str) -> Model:
     return flagless(0, 0xFF, lambda s, a, c, d, f: int(alu.condition(cc, f)))
 
@@ -450,6 +470,9 @@ def _catalogue() -> list[OpSpec]:
         for name, asm, sizes, reg, mask, fn in _EXTENSIONS
     ]
     specs.append(OpSpec("cmc", "cmc", (32,), _cmc, _FLAGS))
+    specs.append(OpSpec("bt", "bt {a}, {c}", (16, 32), _bt, _SHIFT))
+    specs += [OpSpec(n, f"{n} {{a}}, {{c}}", (16, 32), _bitscan(f), _TWO)
+              for n, f in (("bsf", alu.bsf), ("bsr", alu.bsr))]
     for cc in alu.CONDITION_CODES:
         jump = f"mov eax, 1; j{cc} jcc_taken; mov eax, 0; jcc_taken:"
         specs.append(OpSpec(f"set{cc}", f"set{cc} al", (8,), _setcc(cc), _FLAGS))
