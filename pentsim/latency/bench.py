@@ -175,6 +175,11 @@ def instruction(form: Form, k: int, chain: bool, pools: dict, chase: bool = Fals
     return f"{form.mnemonic} {', '.join(ops)}".strip()
 
 
+def example(form: Form) -> str:
+    """One instruction of the form, as the benchmarks write it (`add ebx, ebx`)."""
+    return instruction(form, 0, False, _pools((form,)))
+
+
 def _pools(unit: tuple[Form, ...]) -> dict[int, tuple[str, ...]]:
     avoid: set[str] = set()
     for form in unit:

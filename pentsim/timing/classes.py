@@ -51,6 +51,9 @@ class TimingClass:
     # and the class that applies when the dividend / radicand is zero (it finishes early).
     divide_overlap: int = 0
     early: TimingClass | None = None
+    # How the clocks depend on the run: 'rep' (the iterations, from the accesses), 'bitscan'
+    # (BSF/BSR: the bits scanned), 'cpuid' (the leaf in EAX); None: fixed.
+    data: str | None = None
 
     @property
     def result_latency(self) -> int:
@@ -58,6 +61,14 @@ class TimingClass:
 
 
 _INT = "A00 §28.1"
+_INT_NOTES = {"leave": " (not in the table: MOV ESP,EBP + POP EBP with its AGI, 3)",
+              "lahf": " (P54C-M: 3, cpu.py)", "sahf": " (P54C-M: 3, cpu.py)"}
+# Not in Agner's table: the P54C measurements are the source (docs/data/, line numbers).
+# The memory forms of XADD and CMPXCHG take the register forms' clocks (not measured).
+_MEASURED = {"xadd": (3, "P54C-M 545-547"), "cmpxchg": (6, "P54C-M 549-551"),
+             "cmpxchg8b": (9, "P54C-M 553"), "aaa": (3, "P54C-M 469"),
+             "aas": (3, "P54C-M 472"), "daa": (3, "P54C-M 473"), "das": (3, "P54C-M 474"),
+             "aam": (9, "P54C-M 471"), "aad": (5, "P54C-M 470")}
 # String instructions: clocks alone, and REP's base + per-iteration clocks [A00 §28.1].
 _STRING = {"lods": (2, 7, 3), "stos": (3, 10, 1), "movs": (4, 12, 1), "scas": (4, 9, 4),
            "cmps": (5, 8, 4)}
@@ -149,17 +160,41 @@ def _integer(instr: Instr) -> TimingClass:
         if instr.rep is None:
             return TimingClass("NP", alone, _INT, "rm")
         return TimingClass("NP", base, _INT + f" (REP: {base}+{per}n)", "rm",
-                           per_iteration=per, accesses=accesses)
+                           per_iteration=per, accesses=accesses, data="rep")
     fixed = {
         "movzx": ("NP", 3), "movsx": ("NP", 3), "lea": ("UV", 1), "nop": ("UV", 1),
         "cbw": ("NP", 3), "cwde": ("NP", 3), "cwd": ("NP", 2), "cdq": ("NP", 2),
         "clc": ("NP", 2), "stc": ("NP", 2), "cmc": ("NP", 2), "cld": ("NP", 2),
         "std": ("NP", 2),
-        "loop": ("NP", 5), "jecxz": ("NP", 4),
+        "loop": ("NP", 5), "loope": ("NP", 5), "loopne": ("NP", 5), "jecxz": ("NP", 4),
+        "xlat": ("NP", 4), "bswap": ("NP", 1), "bound": ("NP", 8), "leave": ("NP", 3),
+        "pushad": ("NP", 5), "popad": ("NP", 5), "pushf": ("NP", 3), "pushfd": ("NP", 3),
+        "popf": ("NP", 4), "popfd": ("NP", 4), "lahf": ("NP", 2), "sahf": ("NP", 2),
     }
     if m in fixed:
         pairing, clocks = fixed[m]
-        return TimingClass(pairing, clocks, _INT)
+        return TimingClass(pairing, clocks, _INT + _INT_NOTES.get(m, ""))
+    if m in ("pusha", "popa"):  # 16-bit: 9 if SP is divisible by 4, else 5 [A00 §28.1]
+        return TimingClass("NP", 5, _INT + " (PUSHA/POPA 5-9: 5 taken)")
+    if m in _MEASURED:
+        clocks, note = _MEASURED[m]
+        return TimingClass("NP", clocks, note)
+    if m in ("bt", "bts", "btr", "btc"):  # r,r/i / m,i / m,r [A00 §28.1]
+        table = (4, 4, 9) if m == "bt" else (7, 8, 14)
+        form = 0 if first == "r" else 1 if k[1] == "i" else 2
+        return TimingClass("NP", table[form], _INT, "rm" if first == "m" else "none")
+    if m in ("bsf", "bsr"):
+        return TimingClass("NP", 11, _INT + " (7-73), A97 (about 11+2n for n bits scanned); "
+                           "a zero source: P54C-M 313-317", data="bitscan")
+    if m == "enter":  # ENTER imm16, 0: 11; with nesting level L: 15 + 2L [§10.3, MAME]
+        level = instr.operands[1].value if len(instr.operands) > 1 else 0
+        return TimingClass("NP", 11 if level == 0 else 15 + 2 * level,
+                           "reference §10.3 (MAME Pentium column: ENTER 11)")
+    if m == "cpuid":
+        return TimingClass("NP", 15, "A00 §28.1 (13-16); P54C-M 556-557 (leaf 0: 15, 1: 17)",
+                           data="cpuid")
+    if m == "rdtsc":  # user mode: PPlain 11, PMMX 13 [A00 §28.1 note j]; cpu.py: P54C
+        return TimingClass("NP", 13, _INT + " note j (13 in user mode on the PMMX)")
     if m == "xchg":
         if "m" in k:
             return TimingClass("NP", 15, _INT + " (>15: implicit LOCK)")

@@ -142,8 +142,12 @@ P54C = CpuDescription(
     # RET 2 predicted / 5 mispredicted = 3 [A00 §28.1]
     jcc_mispredict=(3, 4), jmp_mispredict=2, ret_mispredict=3,
     miss_ns=_MISS_NS, write_ns=_WRITE_NS,
-    # RDTSC: PPlain 6, PMMX 8 [A00 §28.1 note j]
-    class_overrides=MappingProxyType({}),
+    # RDTSC in user mode: 12 measured (Agner's PPlain figure is 11) [A00 §28.1 note j;
+    # P54C-M 555]; LAHF/SAHF 3 measured where Agner's table says 2 [P54C-M 475-476]
+    class_overrides=MappingProxyType({
+        "rdtsc": MappingProxyType({"clocks": 12, "source": "P54C-M 555 (A00: 11)"}),
+        "lahf": MappingProxyType({"clocks": 3, "source": "P54C-M 475 (A00: 2)"}),
+        "sahf": MappingProxyType({"clocks": 3, "source": "P54C-M 476 (A00: 2)"})}),
 )
 
 CPUS: dict[str, CpuDescription] = {}

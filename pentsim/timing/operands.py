@@ -2,7 +2,8 @@
 
 Most clock counts are fixed per form, but the P54C measurements show x87 division and
 square root finishing early when the dividend or the radicand is zero (FDIV 6 clocks,
-FSQRT 4: docs/timing-rules.md#x87.latency, P54C-M lines 587 and 594). A timed run passes
+FSQRT 4: docs/timing-rules.md#x87.latency, P54C-M lines 587 and 594), BSF/BSR take about
+11 + 2 clocks per bit scanned (A97), and CPUID's clocks follow its leaf. A timed run passes
 `probes(program)` to the Machine, which records what each probe returns in `Trace.notes`
 for that step; the model reads the note (ZERO: the operand is zero). A Trace made without
 probes times these instructions by the table, which is the usual case of non-zero data.
@@ -36,6 +37,10 @@ def probes(program: Program) -> dict[int, Probe]:
 
 def _probe(instr: Instr) -> Probe | None:
     m = instr.mnemonic
+    if m in ("bsf", "bsr"):
+        return _bits_scanned(instr.operands[1], reverse=m == "bsr")
+    if m == "cpuid":
+        return lambda state, memory: state.gpr[0]
     if m == "fsqrt":
         return _st_is_zero(0)
     if m not in _DIVIDES and m not in _REVERSED:
@@ -51,6 +56,38 @@ def _probe(instr: Instr) -> Probe | None:
     return _st_is_zero(src if m in _REVERSED else dst)
 
 
+def _bits_scanned(src: Reg | Mem, reverse: bool) -> Probe:
+    """BSF/BSR: the bits scanned before the one found (-1: the source is zero)."""
+    if isinstance(src, Reg):
+        reg, size = src.reg, src.reg.size
+
+        def value(state: CpuState, memory: Memory) -> int:
+            return (state.gpr[reg.number] >> reg.shift) & ((1 << (8 * size)) - 1)
+    else:
+        size, address = src.size, _address(src)
+
+        def value(state: CpuState, memory: Memory) -> int:
+            return Memory.read(memory, address(state), size)
+
+    def probe(state: CpuState, memory: Memory) -> int:
+        v = value(state, memory)
+        if v == 0:
+            return -1
+        return 8 * size - v.bit_length() if reverse else (v & -v).bit_length() - 1
+    return probe
+
+
+def _address(mem: Mem) -> Callable[[CpuState], int]:
+    base = mem.base.number if mem.base is not None else None
+    index = mem.index.number if mem.index is not None else None
+
+    def address(state: CpuState) -> int:
+        g = state.gpr
+        return (mem.disp + (g[base] if base is not None else 0) +
+                (g[index] * mem.scale if index is not None else 0)) & 0xFFFFFFFF
+    return address
+
+
 def _st_is_zero(j: int) -> Probe:
     def probe(state: CpuState, memory: Memory) -> int:
         return ZERO if state.st(j) & _FLOAT_MAGNITUDE[10] == 0 else 0
@@ -58,14 +95,10 @@ def _st_is_zero(j: int) -> Probe:
 
 
 def _memory_is_zero(mem: Mem, integer: bool) -> Probe:
-    base = mem.base.number if mem.base is not None else None
-    index = mem.index.number if mem.index is not None else None
+    address = _address(mem)
 
     def probe(state: CpuState, memory: Memory) -> int:
-        g = state.gpr
-        address = (mem.disp + (g[base] if base is not None else 0) +
-                   (g[index] * mem.scale if index is not None else 0)) & 0xFFFFFFFF
-        value = Memory.read(memory, address, mem.size)  # not logged as an access
+        value = Memory.read(memory, address(state), mem.size)  # not logged as an access
         magnitude = value if integer else value & _FLOAT_MAGNITUDE[mem.size]
         return ZERO if magnitude == 0 else 0
     return probe

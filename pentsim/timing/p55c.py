@@ -32,7 +32,7 @@ _MEM_CLASS = {"none": 0, "mov": 0, "rm": 1, "rmw": 2}
 _FXCH_PARTNERS = {"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
                   "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
                   "fdivrp"}
-_CONDITIONAL = {"jcc", "loop", "jecxz"}
+_CONDITIONAL = {"jcc", "loop", "loopcc", "jecxz"}
 _UNKNOWN = object()  # not yet in the pair-decision cache
 _FDIV = frozenset({"fdiv", "fdivr", "fdivp", "fdivrp"})
 _PRECISION = {0: 24, 1: 64, 2: 53, 3: 64}  # x87 PC field -> significand bits (01 reserved)
@@ -124,8 +124,8 @@ class P55CModel:
                 members = [k]
                 issue_clock, stalls = self._start(members, steps)
                 duration = self.cost[ui]
-                if duration < 0:  # data-dependent: a REP string instruction
-                    duration = self._repeat_clocks(info[ui], steps[k][1])
+                if duration < 0:  # the clocks depend on the run (REP count, bits, leaf)
+                    duration = self._dynamic_clocks(info[ui], k, steps)
                 self._commit(members, steps, issue_clock, duration)
                 append((k, info[ui].instr, "U", issue_clock, duration, None,
                         tuple(stalls[0]) if stalls[0] else (),
@@ -567,7 +567,7 @@ class P55CModel:
         it when their trailing overlap clocks begin (the overlap is the hardware's, not a
         rule: `x87.latency` governs only the waits for results and for the FPU). -1 marks
         a cost that depends on the run (`_repeat_clocks`)."""
-        if s.tc.per_iteration:
+        if s.tc.data:
             return -1
         if s.instr.mnemonic == "fxch" and not self.on["x87.fxch"]:
             return 0
@@ -575,10 +575,22 @@ class P55CModel:
             return max(1, s.tc.clocks - s.tc.int_overlap)
         return s.tc.clocks
 
-    def _repeat_clocks(self, s: StaticInfo, accesses: tuple) -> int:
-        """A REP string instruction: base + per-iteration clocks for the iterations its
-        memory accesses show [A00 §28.1]."""
-        return s.tc.clocks + s.tc.per_iteration * (len(accesses) // s.tc.accesses)
+    def _dynamic_clocks(self, s: StaticInfo, k: int, steps) -> int:
+        """Clocks that depend on the run. A REP string instruction: base + per-iteration
+        clocks for the iterations its memory accesses show [A00 §28.1]. BSF/BSR: about
+        11 + 2n for n bits scanned [A97], 6 (BSF) / 7 (BSR) for a zero source [P54C-M].
+        CPUID: 15 for leaf 0, 17 for the others [P54C-M]."""
+        tc = s.tc
+        if tc.data == "rep":
+            return tc.clocks + tc.per_iteration * (len(steps[k][1]) // tc.accesses)
+        note = self.notes.get(k)
+        if note is None:
+            return tc.clocks
+        if tc.data == "bitscan":
+            if note < 0:
+                return 6 if s.instr.mnemonic == "bsf" else 7
+            return tc.clocks + 2 * note
+        return 15 if note == 0 else 17  # cpuid
 
     # ---- after the slot ---------------------------------------------------------------
     def _commit(self, members: list[int], steps, start: int, duration: int) -> None:

@@ -18,7 +18,7 @@ from pentsim.timing.options import Options
 
 _SEGMENT_PREFIXES = {0x26, 0x2E, 0x36, 0x3E, 0x64, 0x65}
 _OTHER_PREFIXES = {0xF0, 0xF2, 0xF3}
-_STACK_KINDS = {"push", "pop", "call", "ret"}
+_STACK_KINDS = {"push", "pop", "call", "ret", "pusha", "popa", "pushf", "popf"}
 # x87 stack effect: pushes (+1) and pops (-1) per mnemonic.
 _PUSHES = {"fld", "fild", "fldz", "fld1", "fldpi"}
 _POPS = {"fstp": 1, "fistp": 1, "fcomp": 1, "fcompp": 2, "faddp": 1, "fsubp": 1,
