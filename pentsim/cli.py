@@ -19,6 +19,7 @@ from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.exec.run import Run, run
 from pentsim.expect import check, expectation_path
 from pentsim.isa import f80, registers
+from pentsim.latency import command as latency_command
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
@@ -275,6 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
     k.set_defaults(handler=_check)
 
     render_command.add_parser(commands)
+    latency_command.add_parser(commands)
     chart_commands.add_parser(commands, add_methods_parser)
     return parser
 

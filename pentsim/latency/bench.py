@@ -229,8 +229,10 @@ def _listing(bench: Bench, body: list[str], mmx: bool) -> str:
     if x87:
         lines += ["    fninit", "    fldcw cw"]
         lines += [f"    fld tbyte ptr stv+{10 * i}" for i in range(8)]
-    if setup.stack_room:
-        lines += ["    mov [spsave], esp", "    sub esp, 1024"]
+    if setup.stack_room:  # 4 KB of zeroed stack below ESP for POPs without PUSHes
+        lines += ["    mov [spsave], esp", "    lea edi, [esp-4096]", "    mov ecx, 1024",
+                  "    xor eax, eax", "    cld", "    rep stosd", "    sub esp, 4096",
+                  "    mov eax, 1", "    mov ecx, 1", "    mov edi, 1"]
     lines += ["    cld", f"; PMMX-BEGIN {REGION}", *[f"    {b}" for b in body], "; PMMX-END",
               "    cld"]
     if setup.stack_room:

@@ -110,9 +110,9 @@ def benchmark(name: str) -> tuple[Bench | None, str]:
     if n == "FMUL st(2i) FADD st(2i+1)":
         return None, "not compared: the file does not give the register pattern of its " \
                      "two interleaved chains"
-    if n.startswith("CPUID"):
+    if n.startswith("CPUID"):  # CPUID overwrites EAX: each copy sets the leaf first
         eax = int(re.search(r"EAX = (\d+)", n)[1])
-        return _plain("CPUID", Setup(registers=(("eax", eax),)))
+        return Bench((parse_form(f"MOV eax, {eax}"), parse_form("CPUID")), Setup()), ""
     if n == "CMPXCHG8B":
         return _plain("CMPXCHG8B m64")
     if n.endswith("(st = 0.0)"):
@@ -142,13 +142,13 @@ def _pair(parts: list[str]) -> tuple[Bench | None, str]:
     """`A + B`: the pair is the unit; a bare mnemonic takes the other part's operands."""
     forms: list[Form] = []
     for part in parts:
-        if " " not in part and forms:
+        if " " not in part and forms and forms[-1].operands:
             part = part + " " + str(forms[-1]).split(" ", 1)[1]
         try:
             forms.append(parse_form(part))
         except PentsimError as e:
             return None, f"not supported: {e.message}"
-    if " " not in parts[0] and len(forms) > 1:  # FMUL + FADD st, st(i)
+    if " " not in parts[0] and len(forms) > 1 and forms[1].operands:  # FMUL + FADD st, st(i)
         forms[0] = parse_form(parts[0] + " " + str(forms[1]).split(" ", 1)[1])
     stack = forms[0].mnemonic == "pop"
     return Bench(tuple(forms), Setup(stack_room=stack)), ""

@@ -52,7 +52,8 @@ class TimingClass:
     divide_overlap: int = 0
     early: TimingClass | None = None
     # How the clocks depend on the run: 'rep' (the iterations, from the accesses), 'bitscan'
-    # (BSF/BSR: the bits scanned), 'cpuid' (the leaf in EAX); None: fixed.
+    # (BSF/BSR: the bits scanned), 'cpuid' (the leaf in EAX), 'stack_alignment' (PUSHA/POPA:
+    # SP divisible by 4, from the accesses); None: fixed.
     data: str | None = None
 
     @property
@@ -175,7 +176,8 @@ def _integer(instr: Instr) -> TimingClass:
         pairing, clocks = fixed[m]
         return TimingClass(pairing, clocks, _INT + _INT_NOTES.get(m, ""))
     if m in ("pusha", "popa"):  # 16-bit: 9 if SP is divisible by 4, else 5 [A00 §28.1]
-        return TimingClass("NP", 5, _INT + " (PUSHA/POPA 5-9: 5 taken)")
+        return TimingClass("NP", 5, _INT + " (PUSHA/POPA 5, 9 if SP is divisible by 4)",
+                           data="stack_alignment")
     if m in _MEASURED:
         clocks, note = _MEASURED[m]
         return TimingClass("NP", clocks, note)
@@ -190,9 +192,9 @@ def _integer(instr: Instr) -> TimingClass:
         level = instr.operands[1].value if len(instr.operands) > 1 else 0
         return TimingClass("NP", 11 if level == 0 else 15 + 2 * level,
                            "reference §10.3 (MAME Pentium column: ENTER 11)")
-    if m == "cpuid":
-        return TimingClass("NP", 15, "A00 §28.1 (13-16); P54C-M 556-557 (leaf 0: 15, 1: 17)",
-                           data="cpuid")
+    if m == "cpuid":  # the measured 15/17 include the MOV that sets EAX before each CPUID
+        return TimingClass("NP", 14, "A00 §28.1 (13-16); P54C-M 556-557 (MOV EAX,leaf + "
+                           "CPUID: 15 for leaf 0, 17 for leaf 1)", data="cpuid")
     if m == "rdtsc":  # user mode: PPlain 11, PMMX 13 [A00 §28.1 note j]; cpu.py: P54C
         return TimingClass("NP", 13, _INT + " note j (13 in user mode on the PMMX)")
     if m == "xchg":

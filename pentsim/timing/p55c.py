@@ -579,10 +579,14 @@ class P55CModel:
         """Clocks that depend on the run. A REP string instruction: base + per-iteration
         clocks for the iterations its memory accesses show [A00 §28.1]. BSF/BSR: about
         11 + 2n for n bits scanned [A97], 6 (BSF) / 7 (BSR) for a zero source [P54C-M].
-        CPUID: 15 for leaf 0, 17 for the others [P54C-M]."""
+        CPUID: 14 for leaf 0, 16 for the others [P54C-M]. 16-bit PUSHA/POPA: 9 when SP is
+        divisible by 4, else 5 [A00 §28.1]."""
         tc = s.tc
         if tc.data == "rep":
             return tc.clocks + tc.per_iteration * (len(steps[k][1]) // tc.accesses)
+        if tc.data == "stack_alignment":  # the lowest stack address is SP (after PUSHA)
+            accesses = steps[k][1]
+            return 9 if accesses and min(a for a, _, _ in accesses) % 4 == 0 else tc.clocks
         note = self.notes.get(k)
         if note is None:
             return tc.clocks
@@ -590,7 +594,7 @@ class P55CModel:
             if note < 0:
                 return 6 if s.instr.mnemonic == "bsf" else 7
             return tc.clocks + 2 * note
-        return 15 if note == 0 else 17  # cpuid
+        return 14 if note == 0 else 16  # cpuid
 
     # ---- after the slot ---------------------------------------------------------------
     def _commit(self, members: list[int], steps, start: int, duration: int) -> None:

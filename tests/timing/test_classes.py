@@ -67,8 +67,10 @@ def test_bitscan_clocks_follow_the_bits_scanned(value: int, op: str, clocks: int
 
 
 def test_cpuid_clocks_follow_the_leaf():
-    # P54C-M lines 556-557: CPUID with EAX = 0 takes 15 clocks, with EAX = 1 17.
-    for leaf, clocks in ((0, 15), (1, 17)):
+    # P54C-M lines 556-557: MOV EAX,leaf + CPUID take 15 clocks for leaf 0, 17 for leaf 1
+    # (CPUID overwrites EAX, so the benchmark sets it each time): CPUID 14 and 16, inside
+    # Agner's 13-16 (A00 §28.1).
+    for leaf, clocks in ((0, 14), (1, 16)):
         r = run(f"    mov eax, {leaf}\n    neg ecx\n    cpuid\n    neg edx")
         assert r.gap(2, 3) == clocks
 
@@ -82,3 +84,14 @@ def test_p54c_differences_are_the_descriptions():
         assert got == expected
     assert "P54C-M" in static_info(program.instructions[0], Options(cpu="p54c")).tc.source
     assert timing_class(program.instructions[0]).clocks == 13
+
+
+def test_pusha_takes_nine_when_sp_is_divisible_by_four():
+    # A00 §28.1: PUSHA/POPA 5-9, 9 if SP is divisible by 4 (16-bit). ESP is 4-aligned in the
+    # harness; SUB ESP,2 first makes it not.
+    for setup, clocks in (("", 9), ("    sub esp, 2\n", 5)):
+        r = run(f"{setup}    neg ecx\n    pusha\n    neg edx\n    popa\n    neg eax\n"
+                + ("    add esp, 2" if setup else ""))
+        k = r.step_of("pusha")
+        assert r.gap(k, k + 1) == clocks
+        assert r.gap(k + 2, k + 3) == clocks
