@@ -617,8 +617,9 @@ def flags_imul(a: int, b: int, r: int, size: int, cf: int = 0) -> int:
 
 
 def flags_bt(a: int, b: int, r: int, size: int, cf: int = 0) -> int:
-    """BT, BTS, BTR, BTC: `r` is the selected bit before the instruction; it becomes CF."""
-    return r
+    """BT, BTS, BTR, BTC: bit 0 of `r` is the selected bit before the instruction; it
+    becomes CF (only that bit, so the rule never writes outside CF)."""
+    return r & CF
 
 
 def flags_bitscan(a: int, b: int, r: int, size: int, cf: int = 0) -> int:
