@@ -4,9 +4,9 @@ Latency L: a chain of copies where each reads what the one before it wrote (the 
 registers; a load chases a pointer through its own address register, as `MOV EAX,[EAX]`;
 a memory destination is the same address each time). Reciprocal throughput T: independent
 copies on different registers and addresses, in rotation. A form that writes nothing but
-flags has no L ("no true dependency"). A form that pushes on the x87 or integer stack runs
-with the instruction that undoes it (FSTP ST(0), POP), as a pair; a pair `A + B` is timed as
-one unit.
+flags has no L ("no true dependency"). A form that pushes on the x87 stack runs with the FSTP
+ST(0) that undoes it, as a pair; PUSHes and POPs run on 4 KB of zeroed stack of their own; a
+pair `A + B` is timed as one unit.
 
 Each body is unrolled N and 2N times inside a `; PMMX-BEGIN` region between two CLDs and
 timed --warm on the model; the difference of the two region clocks divided by N is the
@@ -42,6 +42,8 @@ _IDENTITY = {"add": 0, "sub": 0, "or": 0, "xor": 0, "adc": 0, "sbb": 0, "and": 0
              "imul": 1}
 _FLAGS_ONLY = {"cmp", "test", "bt", "nop", "fcom", "fcomp", "fcompp", "ftst", "fnop",
                "fucom", "fucomp", "fucompp", "fxam", "fwait"}
+_STACK_OPS = {"push", "pop", "pusha", "pushad", "popa", "popad", "pushf", "pushfd", "popf",
+              "popfd"}
 _X87_PUSHES = {"fld", "fild", "fldz", "fld1", "fldpi", "fldl2e", "fldl2t", "fldlg2", "fldln2",
                "fbld"}
 _X87_POPS = {"fstp", "fistp", "fbstp", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp", "fdivrp",
@@ -90,17 +92,16 @@ def bench_for(form: Form, setup: Setup | None = None) -> Bench:
         unit = (form, Form("fstp", (Token("st", 10, text="st"),)))
     elif m in _X87_POPS and m != "fcomp":
         unit = (Form("fld", (Token("st", 10, text="st"),)), form)
-    elif m == "push":
-        unit = (form, Form("pop", (Token("r", 4, text="r32"),)))
-    elif m == "pop":
-        unit = (Form("push", (Token("r", 4, text="r32"),)), form)
     independent = None
     on_top = all(t.kind in ("st", "sti") for t in form.operands) and \
         (not form.operands or form.operands[0].kind == "st")
     if m.startswith("f") and len(unit) == 1 and on_top and m not in _FLAGS_ONLY and \
             m not in ("fxch", "fstsw", "fnstsw"):
         independent = (form, Form("fxch", (Token("sti", 10, text="st(i)"),)))
-    return Bench(unit, setup or Setup(), latency=m not in _FLAGS_ONLY, independent=independent)
+    setup = setup or Setup()
+    if m in _STACK_OPS:  # PUSHes and POPs on a stack of their own, ESP restored after
+        setup = replace(setup, stack_room=True)
+    return Bench(unit, setup, latency=m not in _FLAGS_ONLY, independent=independent)
 
 
 # ---- turning forms into instructions ----------------------------------------------------
@@ -229,10 +230,11 @@ def _listing(bench: Bench, body: list[str], mmx: bool) -> str:
     if x87:
         lines += ["    fninit", "    fldcw cw"]
         lines += [f"    fld tbyte ptr stv+{10 * i}" for i in range(8)]
-    if setup.stack_room:  # 4 KB of zeroed stack below ESP for POPs without PUSHes
+    if setup.stack_room:  # 4 KB of zeroed, cached stack (read after it is written)
         lines += ["    mov [spsave], esp", "    lea edi, [esp-4096]", "    mov ecx, 1024",
-                  "    xor eax, eax", "    cld", "    rep stosd", "    sub esp, 4096",
-                  "    mov eax, 1", "    mov ecx, 1", "    mov edi, 1"]
+                  "    xor eax, eax", "    cld", "    rep stosd", "    lea esi, [esp-4096]",
+                  "    mov ecx, 1024", "    rep lodsd", "    sub esp, 2048", "    mov eax, 1",
+                  "    mov ecx, 1", "    mov edi, 1", "    mov esi, OFFSET area"]
     lines += ["    cld", f"; PMMX-BEGIN {REGION}", *[f"    {b}" for b in body], "; PMMX-END",
               "    cld"]
     if setup.stack_room:

@@ -84,6 +84,7 @@ _IMPLICIT = re.compile(r"^(I?MUL|I?DIV) (r\d+)\s*\((\w+)\)$")
 _DIVIDE = re.compile(r"^(I?DIV) (r\d+) (.*)$")
 _X87_PRECISION = re.compile(r"^(FDIV|FSQRT)(32|64|80)\s*(.*)$")
 _PREFIX_NOP = re.compile(r"^(?:(\d+)x )?0x66 NOP$")
+_POPS = {"pop", "popa", "popad", "popf", "popfd"}
 _TRIG = re.compile(r"^(FSIN|FCOS)80 \(([^)]*)\)\s*(\+ FADD)?$")
 
 
@@ -127,10 +128,7 @@ def _plain(text: str, setup: Setup | None = None) -> tuple[Bench | None, str]:
         form = parse_form(_fill(text))
     except PentsimError as e:
         return None, f"not supported: {e.message}"
-    setup = setup or Setup()
-    if form.mnemonic == "pop":  # a POP without its PUSH reads a stack lowered for it
-        return Bench((form,), Setup(stack_room=True)), ""
-    return bench_for(form, setup), ""
+    return bench_for(form, setup or Setup()), ""
 
 
 def _fill(text: str) -> str:
@@ -150,7 +148,7 @@ def _pair(parts: list[str]) -> tuple[Bench | None, str]:
             return None, f"not supported: {e.message}"
     if " " not in parts[0] and len(forms) > 1 and forms[1].operands:  # FMUL + FADD st, st(i)
         forms[0] = parse_form(parts[0] + " " + str(forms[1]).split(" ", 1)[1])
-    stack = forms[0].mnemonic == "pop"
+    stack = forms[0].mnemonic in _POPS
     return Bench(tuple(forms), Setup(stack_room=stack)), ""
 
 
