@@ -153,7 +153,7 @@ def _list_rules() -> int:
     width = max(len(name) for name in RULES)
     for rule in RULES.values():
         print(f"{rule.name:<{width}}  {rule.summary}\n{'':<{width}}  source: "
-              f"pentium-mmx-timing.md {rule.source}")
+              f"docs/timing-rules.md#{rule.name}; {rule.source}")
     return 0
 
 

@@ -62,7 +62,7 @@ class Trace:
         self.program = program
         self.steps = steps  # (instruction index, ((address, size, is_write), ...), next index)
         # the x87 control word at the start and the steps whose FLDCW changed it: FDIV's
-        # clocks follow its precision control (timing reference §7)
+        # clocks follow its precision control (docs/timing-rules.md#x87.latency)
         self.start_cw = start_cw
         self.cw_loads = cw_loads or {}
         # step -> what a probe (`Machine(probes=…)`) read just before that step ran: the

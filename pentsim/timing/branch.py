@@ -1,4 +1,4 @@
-"""Branch prediction as Agner Fog reverse-engineered it (timing reference §5).
+"""Branch prediction as Agner Fog reverse-engineered it (docs/timing-rules.md#branch.predict).
 
 `PmmxPredictor`: 256-entry BTB, 16 sets x 16 ways, indexed by bits 2-5 and tagged by the
 address of the branch's LAST byte; an entry is allocated the first time the branch is taken

@@ -1,6 +1,6 @@
 """A set-associative L1 cache with LRU replacement: which accesses hit, and what they evict.
 
-Geometry from the timing reference §1: P55C 16 KB 4-way, P54C 8 KB 2-way, both with 32-byte
+Geometry from docs/timing-rules.md#cache.data: P55C 16 KB 4-way, P54C 8 KB 2-way, both with 32-byte
 lines and 128 sets (set = address bits 5-11). Physical = linear here (flat model). No
 write-allocate: a write miss does not bring the line in ([A00 §7]).
 """

@@ -1,13 +1,14 @@
 """The documented timing class of every instruction form: pairability, clocks, unit, overlap.
 
 These are the facts the P55C timing model starts from, one `TimingClass` per instruction
-form, with the source of each number. Tags refer to ../shared/reference/pentium-mmx-timing.md:
-[A00 §28.1] is Agner Fog's integer table (that file's §8.1), [A00 §28.2] the x87 table (§8.2),
-[A00 §10.1] the pairing rules (§2.2, §2.3), [A00 §28.3]/[A00 §10.1 rule 10] the MMX rules
-(§6). Clocks are Agner's minimums: cached, aligned, predicted. The timing model adds every
-stall on top; nothing here is tuned to a measured result.
+form, with the source of each number (docs/timing-rules.md#instruction-timing-classes lists
+the sources): [A00 §28.1] is Agner Fog's integer table, [A00 §28.2] his x87 table, [A00
+§10.1] his pairing rules, [A00 §28.3] / [A00 §10.1 rule 10] the MMX rules, P54C-M a line of
+the measured P54C table in docs/data/. Clocks are Agner's minimums: cached, aligned,
+predicted. The timing model adds every stall on top; per-CPU differences are in the CPU's
+description (`cpu.py`). Nothing here is tuned to a measured result: a measurement is used
+only where it is the one source for a form, or a data-dependent cost no table gives.
 """
-
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
@@ -191,7 +192,7 @@ def _integer(instr: Instr) -> TimingClass:
     if m == "enter":  # ENTER imm16, 0: 11; with nesting level L: 15 + 2L [§10.3, MAME]
         level = instr.operands[1].value if len(instr.operands) > 1 else 0
         return TimingClass("NP", 11 if level == 0 else 15 + 2 * level,
-                           "reference §10.3 (MAME Pentium column: ENTER 11)")
+                           "MAME's Pentium column (ENTER 11; not in A00's table)")
     if m == "cpuid":  # the measured 15/17 include the MOV that sets EAX before each CPUID
         return TimingClass("NP", 14, "A00 §28.1 (13-16); P54C-M 556-557 (MOV EAX,leaf + "
                            "CPUID: 15 for leaf 0, 17 for leaf 1)", data="cpuid")

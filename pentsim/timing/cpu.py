@@ -3,8 +3,8 @@
 The model (`p55c.py`) reads every machine parameter from a `CpuDescription` and has no
 branch on a CPU's name: caches, write buffers, decoder and prefix rules, the decode FIFO,
 the branch predictor and its costs, miss costs, and the per-CPU differences in the
-instruction timing classes all live here, each field with its source (sections of
-docs/timing-rules.md, which cites the primary sources: A00 = Agner Fog's Pentium manual,
+instruction timing classes all live here, each field with its source (`[timing-rules#agi]`
+is docs/timing-rules.md#agi, which cites the primary sources: A00 = Agner Fog's Pentium manual,
 GPBB = Abrash's Black Book, IDB = Intel's data book, VT = Intel VTune help, P54C-M = the
 InstLatX86 measurements of a P54C in docs/data/).
 

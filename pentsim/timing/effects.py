@@ -3,7 +3,7 @@
 The pairing rules are dependency rules ("I2 neither reads nor writes a register that I1
 writes"), so they need, per instruction, the registers it reads and writes with partial
 registers folded into whole ones (AL is EAX: "partial register = whole register",
-timing reference §2.3 rule 3), the flags it reads and writes, and the registers its address
+docs/timing-rules.md#pair.deps), the flags it reads and writes, and the registers its address
 uses (for AGI). This module derives those facts from the instruction table row and the
 concrete operands, once per static instruction.
 """
@@ -75,7 +75,7 @@ def effects(instr: Instr) -> Effects:
 def _implied(instr: Instr, reads: set[str], writes: set[str]) -> None:
     """Implicit operands that depend on the form: one-operand MUL/IMUL/DIV, XCHG, the
     short MOV moffs,accumulator store, which the pairing logic treats as writing the
-    accumulator (timing reference §2.2, "MOV [mem],accum quirk", [A00 §26.13]), ECX,
+    accumulator (docs/timing-rules.md#pair.classes, [A00 §26.13]), ECX,
     which a REP/REPE/REPNE prefix reads and counts down, and XADD's source register."""
     m, ops = instr.mnemonic, instr.operands
     if instr.rep is not None:

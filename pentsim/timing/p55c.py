@@ -1,11 +1,11 @@
 """The P55C (and P54C) U/V pipe model over a Trace: pairing, stalls, clocks, and reasons.
 
-In-order, two pipes in lockstep (timing reference §2.1): each issue slot takes the next
-instruction for U and, when every pairing rule allows, the one after it for V; the slot
-starts when its instructions are decoded, their operands are ready and nothing else blocks
-them, and it lasts as long as its slower half (or the imperfect-pairing matrix says). The
-rules are methods named after `options.RULES`; each checks `self.on[name]` so that any
-one can be switched off for ablation.
+In-order, two pipes in lockstep (docs/timing-rules.md#the-issue-model): each issue slot
+takes the next instruction for U and, when every pairing rule allows, the one after it for
+V; the slot starts when its instructions are decoded, their operands are ready and nothing
+else blocks them, and it lasts as long as its slower half (or the imperfect-pairing matrix
+says). The rules are methods named after `options.RULES`; each checks `self.on[name]` so
+that any one can be switched off for ablation.
 
 Not modelled (the reference gives no usable rule, or the listings do not need it): the L2
 cache and DRAM pages (every miss costs `miss_clocks`), self-modifying code, segment loads,

@@ -1,7 +1,7 @@
 """Run x86-64 machine code on the host CPU: the oracle the simulator is checked against.
 
 Why: the host CPU executes MMX, x87 and 32-bit integer instructions with exactly the
-semantics of a Pentium MMX (see ../shared/reference/oracles.md, section 3a), so a snippet
+semantics of a Pentium MMX (the project's oracle notes, section 3a), so a snippet
 assembled with keystone and run natively gives expected values that owe nothing to our code.
 
 A `HostFunction` is a loop that the JIT builds around a snippet:

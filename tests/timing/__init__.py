@@ -1,8 +1,10 @@
 """Tests of the P55C/P54C timing model against the documented rules, and shared helpers.
 
-Every expected value in this package is worked out by hand from
-../shared/reference/pentium-mmx-timing.md (cited as §n) and its sources (A00 = Agner Fog,
-GPBB = Abrash, IDB = Intel data book, VT = VTune), never copied from the model's output.
+Every expected value in this package is worked out by hand from the rules of
+docs/timing-rules.md and their sources (A00 = Agner Fog, GPBB = Abrash, IDB = Intel data
+book, VT = VTune, P54C-M = the measured P54C table), never copied from the model's output.
+"§n" cites a section of the research notes the rules were compiled from; the section map
+at the end of docs/timing-rules.md says which rule each section is.
 
 The helpers build the smallest listing that shows a rule: `run(body)` wraps `body` in a
 function `f` (followed by `ret`, then `tail`, which may hold subroutines reached by CALL),

@@ -1,4 +1,4 @@
-"""Every row of the micro-check table, §11 of the timing reference.
+"""Every row of the micro-check table, §11 of the research notes (docs/timing-rules.md).
 
 The table classifies a sequence as pairing or not, or as stalling or not; it is the quickest
 way to see that the pairing and AGI rules are wired correctly, so each row is its own test

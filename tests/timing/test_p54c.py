@@ -6,7 +6,7 @@ every prefix (and 0Fh, except on near Jcc) costs a decode clock and makes the in
 U-only; a pair forms on first execution only after a 1-byte instruction; 8 KB 2-way caches;
 2 write buffers; the P5 BTB (2-bit counters, new entries strongly taken, state 0 = no entry,
 no return stack) with Jcc mispredict totals 4 (U) / 5 (V). Sources: §1, §2.3 rule 7, §2.4,
-§2.6, §5.1-5.2 of the timing reference; A00 §8, §12, §22.1; GPBB ch.19-21.
+§2.6, §5.1-5.2 (docs/timing-rules.md#section-map); A00 §8, §12, §22.1; GPBB ch.19-21.
 
 Unless a test is about first execution, it times the second call (`warm=True`), because
 on the P54C the first execution of most pairs cannot pair at all (§2.6). Caches and branch

@@ -1,10 +1,11 @@
 """One or more tests per rule of the P55C model (`pentsim.timing.options.RULES`).
 
 Each test is the smallest sequence that shows its rule, with the expected pipes, partners,
-stall reasons and clocks worked out by hand from the timing reference (§n) in a comment. A
-test is named `test_<rule with . as _>__<what>` so that `test_every_rule_has_a_test` can
-check that no rule in RULES is left without one. Where the model disagrees with the
-documented rule the test keeps the documented expectation and is marked xfail(strict).
+stall reasons and clocks worked out by hand from docs/timing-rules.md (§n: its section map)
+in a comment. A test is named `test_<rule with . as _>__<what>` so that
+`test_every_rule_has_a_test` can check that no rule in RULES is left without one. Where the
+model disagrees with the documented rule the test keeps the documented expectation and is
+marked xfail(strict).
 
 Conventions (see tests/timing/__init__.py): `r[i]` is the Issue of the i-th executed
 instruction; ESI, EBX, EDI point into the zeroed, page-aligned buffer `buf`; unless a test
