@@ -9,8 +9,7 @@ that any one can be switched off for ablation.
 
 Not modelled (the reference gives no usable rule, or the listings do not need it): the L2
 cache and DRAM pages (every miss costs `miss_clocks`), self-modifying code, segment loads,
-interrupts, the P54C BTB's tagging by the preceding pair, close-jump BTB aliasing, and
-string instructions (pentsim does not execute them).
+interrupts, the P54C BTB's tagging by the preceding pair, and close-jump BTB aliasing.
 """
 
 from __future__ import annotations
