@@ -1183,17 +1183,20 @@ class _Fpu:
     def put(self, j: int, value: int) -> None:
         self.st.set_physical((self.st.top + j) & 7, value)
 
-    def push(self, value: int) -> None:
+    def push(self, value: int) -> bool:
+        """Push `value`; False (and the indefinite pushed) when the stack overflows."""
         st = self.st
         top = (st.top - 1) & 7
-        if st.tags[top] != TAG_EMPTY:
+        ok = st.tags[top] == TAG_EMPTY
+        if ok:
+            st.sw &= ~_C1
+        else:
             st.sw |= _IE | _SF | _C1  # stack overflow: the masked response loads indefinite
             self._stack_warning("overflow")
             value = f80.INDEFINITE
-        else:
-            st.sw &= ~_C1
         st.top = top
         st.set_physical(top, value)
+        return ok
 
     def pop(self) -> None:
         st = self.st
@@ -1400,10 +1403,12 @@ def _build_fcom(instr: Instr, row: Spec, ctx: Context) -> Op:
     ops = instr.operands
     get = _source_reader(ops[-1], fpu, ctx) if ops else (lambda: (fpu.get(1), False))
 
+    compare = row.fn
+
     def fcom() -> int:
         fpu.check_mmx()
         a, (b, denormal) = fpu.get(0), get()
-        cc, flags = f80.compare(a, b)
+        cc, flags = compare(a, b)
         if denormal:
             flags = f80.with_source_denormal(flags, a, b)
         st.sw = (st.sw & ~_CC) | cc | flags
@@ -1440,8 +1445,17 @@ def _build_farith(instr: Instr, row: Spec, ctx: Context) -> Op:
 
 
 def _build_fiarith(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FIADD … FIDIVR: ST(0) op= m16/m32 integer (reversed: ST(0) = integer op ST(0))."""
     fpu, nxt, st, fn = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
     get = _int_reader(instr.operands[0], ctx)
+    if row.extra["reverse"]:
+        def fiarith_reversed() -> int:
+            fpu.check_mmx()
+            value, flags = fn(get(), fpu.get(0), st.cw)
+            fpu.flags(flags)
+            fpu.put(0, value)
+            return nxt
+        return fiarith_reversed
 
     def fiarith() -> int:
         fpu.check_mmx()
@@ -1450,6 +1464,97 @@ def _build_fiarith(instr: Instr, row: Spec, ctx: Context) -> Op:
         fpu.put(0, value)
         return nxt
     return fiarith
+
+
+def _build_ficom(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FICOM, FICOMP: compare ST(0) with an m16/m32 integer (exact, so never a NaN)."""
+    fpu, nxt, st, pops = _Fpu(instr, ctx), _next(instr), ctx.state, row.extra["pops"]
+    get, compare = _int_reader(instr.operands[0], ctx), row.fn
+
+    def ficom() -> int:
+        fpu.check_mmx()
+        cc, flags = compare(fpu.get(0), get())
+        st.sw = (st.sw & ~_CC) | cc | flags
+        for _ in range(pops):
+            fpu.pop()
+        return nxt
+    return ficom
+
+
+def _build_fxam(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FXAM: ST(0)'s class in C3 C2 C0 and its sign in C1; an empty register is 101."""
+    fpu, nxt, st, examine = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+
+    def fxam() -> int:
+        fpu.check_mmx()
+        p = st.top
+        if st.tags[p] == TAG_EMPTY:
+            cc = f80.C3 | f80.C0 | (_C1 if st.sexp[p] & 0x8000 else 0)
+        else:
+            cc = examine(st.physical(p))
+        st.sw = (st.sw & ~_CC) | cc
+        return nxt
+    return fxam
+
+
+def _build_fbinary(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FPREM, FPREM1, FSCALE: ST(0) = fn(ST(0), ST(1)); the status bits the op defines
+    (`cc`) are replaced, the exception flags ORed in."""
+    fpu, nxt, st, fn = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+    with_cw, keep = row.extra["cw"], ~row.extra["cc"]
+
+    def fbinary() -> int:
+        fpu.check_mmx()
+        a, b = fpu.get(0), fpu.get(1)
+        value, flags = fn(a, b, st.cw) if with_cw else fn(a, b)
+        st.sw = (st.sw & keep) | flags
+        fpu.put(0, value)
+        return nxt
+    return fbinary
+
+
+def _build_fpush(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FXTRACT, FPTAN, FSINCOS: ST(0) = the first value, then the second is pushed (unless
+    it is None: FPTAN and FSINCOS out of range push nothing and set C2). C1 and C2 come
+    from the op, after the push, unless the push overflowed the stack."""
+    fpu, nxt, st, fn = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+    with_cw = row.extra["cw"]
+    keep = ~(_C1 | f80.C2)
+
+    def fpush() -> int:
+        fpu.check_mmx()
+        a = fpu.get(0)
+        value, pushed, flags = fn(a, st.cw) if with_cw else fn(a)
+        fpu.put(0, value)
+        if pushed is not None and not fpu.push(pushed):
+            return nxt
+        st.sw = (st.sw & keep) | flags
+        return nxt
+    return fpush
+
+
+def _build_fbld(instr: Instr, row: Spec, ctx: Context) -> Op:
+    fpu, nxt, get, from_bcd = _Fpu(instr, ctx), _next(instr), reader(instr.operands[0], ctx), row.fn
+
+    def fbld() -> int:
+        fpu.check_mmx()
+        fpu.push(from_bcd(get())[0])
+        return nxt
+    return fbld
+
+
+def _build_fbstp(instr: Instr, row: Spec, ctx: Context) -> Op:
+    fpu, nxt, st, to_bcd = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+    put = writer(instr.operands[0], ctx)
+
+    def fbstp() -> int:
+        fpu.check_mmx()
+        bits, flags = to_bcd(fpu.get(0), st.cw)
+        fpu.flags(flags)
+        put(bits)
+        fpu.pop()
+        return nxt
+    return fbstp
 
 
 def _build_finit(instr: Instr, row: Spec, ctx: Context) -> Op:
@@ -1485,5 +1590,7 @@ BUILDERS: dict[str, Callable[[Instr, Spec, Context], Op]] = {
     "fconst": _build_fconst, "fxch": _build_fxch, "funary": _build_funary,
     "funary_cw": _build_funary, "ftst": _build_ftst, "fcom": _build_fcom,
     "farith": _build_farith, "fiarith": _build_fiarith, "finit": _build_finit,
+    "ficom": _build_ficom, "fxam": _build_fxam, "fbinary": _build_fbinary,
+    "fpush": _build_fpush, "fbld": _build_fbld, "fbstp": _build_fbstp,
 }
 

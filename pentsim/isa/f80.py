@@ -34,7 +34,11 @@ from __future__ import annotations
 import enum
 import math
 import struct
+from collections.abc import Callable
 from typing import NamedTuple
+
+from pentsim.isa import elementary
+from pentsim.isa.elementary import Approx, Signed
 
 IE, DE, ZE, OE, UE, PE = 0x1, 0x2, 0x4, 0x8, 0x10, 0x20
 C0, C1, C2, C3 = 0x100, 0x200, 0x400, 0x4000
@@ -49,12 +53,11 @@ EXP_MAX = 0x7FFF
 BIAS = 16383
 
 ONE = 0x3FFF_8000_0000_0000_0000
+HALF = 0x3FFE_8000_0000_0000_0000
 ZERO = 0
 INDEFINITE = 0xFFFF_C000_0000_0000_0000
 
 _UNORDERED = C3 | C2 | C0
-# pi to 66 bits, the precision of the 387's internal constant ROM: value = _PI66 * 2**-64.
-_PI66 = (0xC90F_DAA2_2168_C234 << 2) | 0b11
 
 
 class _Kind(enum.Enum):
@@ -547,10 +550,448 @@ def abs_(a: int) -> tuple[int, int]:
     return a & ~SIGN_BIT, 0
 
 
-def pi(cw: int) -> tuple[int, int]:
-    """FLDPI: the 66-bit constant rounded to 64 bits under RC (PC does not apply, no PE)."""
-    r = _round(0, _PI66, -64, _EXT, _rc(cw))
+# The constants of FLDPI, FLDL2T, FLDL2E, FLDLG2 and FLDLN2: their first 66 bits (the
+# width of the 387's constant ROM) and the exponent of the leading bit. None of them is a
+# dyadic number, so a sticky bit below the 66 makes the rounding that of the exact value.
+# That matters: L2E and LG2 end in binary 10, so rounding the 66 bits themselves to nearest
+# would be a tie, and the host rounds LG2 up, as the exact value says (66 bits checked
+# against Python's decimal in tests/isa/test_f80_p5_forms.py).
+_CONSTANTS = {
+    "pi": (0x3_243F_6A88_85A3_08D3, 1),  # pi
+    "l2t": (0x3_5269_E12F_346E_2BF9, 1),  # log2(10)
+    "l2e": (0x2_E2A8_ECA5_705F_C2EE, 0),  # log2(e)
+    "lg2": (0x2_6882_6A13_EF3F_DE62, -2),  # log10(2)
+    "ln2": (0x2_C5C8_5FDF_473D_E6AF, -1),  # ln(2)
+}
+
+
+def constant(name: str, cw: int) -> tuple[int, int]:
+    """FLDPI, FLDL2T, FLDL2E, FLDLG2, FLDLN2 (`name` as in `_CONSTANTS`): the constant rounded
+    to 64 bits under RC. PC does not apply, and the CPU raises nothing, not even PE."""
+    sig66, top = _CONSTANTS[name]
+    r = _round(0, sig66 << 1 | 1, top - 66, _EXT, _rc(cw))
     return _pack80(r), 0
+
+
+def pi(cw: int) -> tuple[int, int]:
+    """FLDPI (see `constant`)."""
+    return constant("pi", cw)
+
+
+def compare_unordered(a: int, b: int) -> tuple[int, int]:
+    """FUCOM: `compare` with quiet=True (IE only for an SNaN or an invalid encoding)."""
+    return compare(a, b, quiet=True)
+
+
+def examine(a: int) -> int:
+    """FXAM of a register that is not empty: its class in C3, C2, C0 and its sign in C1.
+
+    Unsupported 000, NaN 001, normal 010, infinity 011, zero 100, denormal 110 (a pseudo-
+    denormal too, as the host reports it); empty (101) is the interpreter's, since it knows
+    the tags. FXAM raises nothing, not even for an SNaN.
+    """
+    x = _decode(a)
+    kind = {_Kind.ZERO: C3, _Kind.INF: C2 | C0, _Kind.QNAN: C0, _Kind.SNAN: C0,
+            _Kind.INVALID: 0}.get(x.kind)
+    if kind is None:
+        kind = C3 | C2 if x.denormal else C2
+    return kind | (C1 if x.sign else 0)
+
+
+# --- remainders, scaling, extraction -------------------------------------------------------
+
+
+def _top_exponent(x: _Operand) -> int:
+    """The exponent of a finite operand's leading bit (denormals normalised)."""
+    return x.exp + x.sig.bit_length() - 1
+
+
+def _quotient_bits(q: int) -> int:
+    """The low three bits of a remainder's quotient, where FPREM puts them: Q2 Q1 Q0 in C0,
+    C3, C1 (Intel SDM Vol. 2, FPREM)."""
+    return (C0 if q & 4 else 0) | (C3 if q & 2 else 0) | (C1 if q & 1 else 0)
+
+
+def _remainder(a: int, b: int, nearest: bool) -> tuple[int, int]:
+    """FPREM (quotient truncated) and FPREM1 (quotient rounded to nearest even): ST(0) = a
+    rem b, with C0, C1, C3 the quotient's low bits and C2 = 0 when the reduction is complete.
+
+    When the exponents differ by D >= 64 the CPU reduces only part of the way and sets C2
+    (the quotient bits are then 0): it subtracts b * 2**(D - N) times trunc(a / (b * 2**(D -
+    N))), with N implementation-defined between 32 and 63. The host uses N = 32 + D mod 32,
+    for FPREM1 too (measured; tests/oracle/test_x87_oracle.py). The result is always exact,
+    so RC and PC do not apply.
+    """
+    x, y = _decode(a), _decode(b)
+    special = _special(a, x, b, y)
+    if special:
+        return special
+    if x.kind is _Kind.INF or y.kind is _Kind.ZERO:
+        return INDEFINITE, IE
+    flags = _denormal(x, y)
+    if x.kind is _Kind.ZERO:
+        return a, flags
+    if y.kind is _Kind.INF:  # a itself, re-encoded: a pseudo-denormal comes back normal
+        return _exact80(x.sign, x.sig, x.exp), flags
+    d = _top_exponent(x) - _top_exponent(y)
+    partial = d >= 64
+    shift = d - (32 + d % 32) if partial else 0
+    low = min(x.exp, y.exp + shift)
+    dividend, divisor = x.sig << (x.exp - low), y.sig << (y.exp + shift - low)
+    q, r = divmod(dividend, divisor)
+    sign = x.sign
+    if nearest and not partial and (2 * r > divisor or (2 * r == divisor and q & 1)):
+        q, r, sign = q + 1, divisor - r, sign ^ 1
+    value = _exact80(sign, r, low) if r else x.sign << 79
+    if partial:
+        return value, flags | C2
+    return value, flags | _quotient_bits(q)
+
+
+def prem(a: int, b: int) -> tuple[int, int]:
+    """FPREM: the partial remainder of a / b, quotient truncated (see `_remainder`)."""
+    return _remainder(a, b, nearest=False)
+
+
+def prem1(a: int, b: int) -> tuple[int, int]:
+    """FPREM1: the IEEE remainder of a / b, quotient rounded to nearest (see `_remainder`)."""
+    return _remainder(a, b, nearest=True)
+
+
+def scale(a: int, b: int, cw: int) -> tuple[int, int]:
+    """FSCALE: a * 2**trunc(b), rounded under RC only where it leaves the range (PC does not
+    apply: the host does not round to it, see the oracle notes)."""
+    x, y = _decode(a), _decode(b)
+    special = _special(a, x, b, y)
+    if special:
+        return special
+    flags = _denormal(x, y)
+    if y.kind is _Kind.INF:
+        if y.sign == 0:  # times +inf: zero is invalid, anything else grows to infinity
+            return (INDEFINITE, IE) if x.kind is _Kind.ZERO else (_inf(x.sign), flags)
+        return (INDEFINITE, IE) if x.kind is _Kind.INF else (x.sign << 79, flags)
+    if x.kind is not _Kind.FINITE:
+        return a, flags
+    n = 0
+    if y.kind is _Kind.FINITE:
+        # |n| beyond 2**17 over- or underflows any finite a, so the count can be capped
+        n = y.sig << y.exp if y.exp >= 0 else y.sig >> -y.exp
+        n = min(n, 1 << 17) * (-1 if y.sign else 1)
+    r = _round(x.sign, x.sig, x.exp + n, _EXT, _rc(cw))
+    return _pack80(r), flags | r.flags
+
+
+def extract(a: int) -> tuple[int, int, int]:
+    """FXTRACT: (exponent, significand, flags). The exponent replaces ST(0), and the
+    significand (the same sign, exponent 0, normalised) is pushed above it.
+
+    Zero gives -inf and the zero with ZE; infinity gives +inf and the infinity; a NaN is
+    returned twice, quieted.
+    """
+    x = _decode(a)
+    if x.kind is _Kind.INVALID:
+        return INDEFINITE, INDEFINITE, IE
+    if x.kind in _NANS:
+        return _quiet(a), _quiet(a), IE if x.kind is _Kind.SNAN else 0
+    if x.kind is _Kind.ZERO:
+        return _inf(1), a, ZE
+    if x.kind is _Kind.INF:
+        return _inf(0), a, 0
+    top = _top_exponent(x)
+    significand = _exact80(x.sign, x.sig, x.exp - top)
+    return from_int(top)[0], significand, _denormal(x)
+
+
+# --- packed BCD ----------------------------------------------------------------------------
+
+BCD_INDEFINITE = 0xFFFF_C000_0000_0000_0000
+_BCD_DIGITS = 18
+
+
+def from_bcd(bits: int) -> tuple[int, int]:
+    """FBLD: 18 packed decimal digits and a sign bit (79), exactly; bits 78:72 are ignored.
+
+    A nibble above 9 is not a digit (Intel leaves the result undefined); the host weighs it
+    as it is (0xFF is 15 * 10 + 15), and so does pentsim. Even then the value stays below
+    2**63, so it is exact.
+    """
+    value = sum((bits >> 4 * k & 0xF) * 10**k for k in range(_BCD_DIGITS))
+    return _exact80(bits >> 79 & 1, value, 0), 0
+
+
+def to_bcd(a: int, cw: int) -> tuple[int, int]:
+    """FBSTP: round to an integer under RC and store it as 18 BCD digits and the sign.
+
+    A NaN, an infinity, an unsupported encoding or a magnitude of 10**18 or more after
+    rounding stores the BCD indefinite with IE. The sign of a zero (also of one rounded to
+    zero) is kept. As FIST, FBSTP raises no DE.
+    """
+    x = _decode(a)
+    if x.kind is _Kind.ZERO:
+        return x.sign << 79, 0
+    if x.kind is not _Kind.FINITE:
+        return BCD_INDEFINITE, IE
+    if x.exp >= 0:
+        value, inexact, up = x.sig << x.exp, False, False
+    else:
+        value, inexact, up = _chop(x.sign, x.sig, -x.exp, _rc(cw))
+    if value >= 10**_BCD_DIGITS:
+        return BCD_INDEFINITE, IE
+    digits = sum(int(c) << 4 * k for k, c in enumerate(reversed(str(value))))
+    return x.sign << 79 | digits, (PE if inexact else 0) | (C1 if up else 0)
+
+
+# --- transcendental functions ----------------------------------------------------------------
+# FSIN, FCOS, FSINCOS, FPTAN, FPATAN, F2XM1, FYL2X and FYL2XP1 are the exact mathematical
+# values rounded once to 64 bits under RC (the CPU applies RC to them, and not PC), with the
+# flags that rounding reports: see the module docstring for why, and how far the host's
+# microcode is from that.
+
+_TRIG_LIMIT = 63  # FSIN, FCOS, FSINCOS and FPTAN take |x| < 2**63; beyond it they set C2
+_MAX_BITS = 1 << 18  # far beyond what any operand needs (about 2 * 16445 bits for a denormal)
+
+
+def _correctly_rounded(sign: int, approx: Callable[[int], Signed], cw: int) -> _Rounded:
+    """The value (-1)**sign * approx rounded once under RC (Ziv's strategy).
+
+    `approx(bits)` returns (sign, Approx) with at least `bits` bits; when both ends of its
+    error interval round to the same result, with the same flags, so does the true value
+    inside it. Until then the precision doubles.
+    """
+    bits, rc = 96, _rc(cw)
+    while bits <= _MAX_BITS:
+        inner_sign, a = approx(bits)
+        if a.m > a.err:
+            sign_ = sign ^ inner_sign
+            low = _round(sign_, a.m - a.err, a.e, _EXT, rc)
+            if low == _round(sign_, a.m + a.err, a.e, _EXT, rc):
+                return low
+        bits *= 2
+    raise ArithmeticError("no correctly rounded result within the precision limit")
+
+
+def _finish_exact(sign: int, sig: int, exp: int, cw: int, flags: int) -> tuple[int, int]:
+    """Round an exact value that is not zero under RC only (the transcendentals ignore PC)."""
+    r = _round(sign, sig, exp, _EXT, _rc(cw))
+    return _pack80(r), flags | r.flags
+
+
+def _unary_special(a: int, x: _Operand) -> tuple[int, int] | None:
+    """What every transcendental does with an invalid encoding, a NaN or an infinity."""
+    if x.kind is _Kind.INF:
+        return INDEFINITE, IE
+    return _special(a, x, a, x)
+
+
+def _trig(a: int, cw: int, which: int) -> tuple[int, int]:
+    x = _decode(a)
+    special = _unary_special(a, x)
+    if special:
+        return special
+    if x.kind is _Kind.ZERO:
+        return (ONE, 0) if which else (a, 0)
+    if _top_exponent(x) >= _TRIG_LIMIT:
+        return a, C2
+    r = _correctly_rounded(x.sign if which == 0 else 0,
+                           lambda bits: elementary.sin_cos(x.sig, x.exp, bits)[which], cw)
+    return _pack80(r), _denormal(x) | r.flags
+
+
+def sin(a: int, cw: int) -> tuple[int, int]:
+    """FSIN: sin a, correctly rounded; C2 and a unchanged for |a| >= 2**63."""
+    return _trig(a, cw, 0)
+
+
+def cos(a: int, cw: int) -> tuple[int, int]:
+    """FCOS: cos a, correctly rounded; C2 and a unchanged for |a| >= 2**63."""
+    return _trig(a, cw, 1)
+
+
+def sincos(a: int, cw: int) -> tuple[int, int | None, int]:
+    """FSINCOS: (sin, cos, flags): sin replaces ST(0) and cos is pushed, or (a, None, C2)
+    for |a| >= 2**63. C1 is the one of the sine's rounding, as on the host."""
+    x = _decode(a)
+    special = _unary_special(a, x)
+    if special:
+        return special[0], special[0], special[1]
+    if x.kind is _Kind.ZERO:
+        return a, ONE, 0
+    if _top_exponent(x) >= _TRIG_LIMIT:
+        return a, None, C2
+    s = _correctly_rounded(x.sign, lambda bits: elementary.sin_cos(x.sig, x.exp, bits)[0], cw)
+    c = _correctly_rounded(0, lambda bits: elementary.sin_cos(x.sig, x.exp, bits)[1], cw)
+    flags = _denormal(x) | s.flags | (c.flags & ~C1)
+    return _pack80(s), _pack80(c), flags
+
+
+def ptan(a: int, cw: int) -> tuple[int, int | None, int]:
+    """FPTAN: (tan a, 1.0, flags): tan replaces ST(0) and 1.0 is pushed, or (a, None, C2)
+    for |a| >= 2**63. A NaN or an invalid operand gives the NaN twice."""
+    x = _decode(a)
+    special = _unary_special(a, x)
+    if special:
+        return special[0], special[0], special[1]
+    if x.kind is _Kind.ZERO:
+        return a, ONE, 0
+    if _top_exponent(x) >= _TRIG_LIMIT:
+        return a, None, C2
+    r = _correctly_rounded(x.sign, lambda bits: elementary.tan(x.sig, x.exp, bits), cw)
+    return _pack80(r), ONE, _denormal(x) | r.flags
+
+
+def f2xm1(a: int, cw: int) -> tuple[int, int]:
+    """F2XM1: 2**a - 1, correctly rounded, for -1 <= a <= 1.
+
+    Outside that range Intel leaves the result undefined; pentsim leaves the operand as it
+    is and raises PE, as the host does. 2**-inf - 1 is -1, and 2**+inf - 1 is +inf.
+    """
+    x = _decode(a)
+    if x.kind is _Kind.INF:
+        return (_inf(0) if x.sign == 0 else ONE | SIGN_BIT), 0
+    special = _special(a, x, a, x)
+    if special:
+        return special
+    if x.kind is _Kind.ZERO:
+        return a, 0
+    flags = _denormal(x)
+    top = _top_exponent(x)
+    if top > 0 or (top == 0 and x.sig & (x.sig - 1)):  # |a| > 1
+        return a, flags | PE
+    if top == 0:  # exactly +1 or -1: 1 and -0.5
+        return (ONE, flags) if x.sign == 0 else (HALF | SIGN_BIT, flags)
+    r = _correctly_rounded(x.sign, lambda bits: (0, elementary.exp2m1(
+        x.sig, x.exp, bool(x.sign), bits)), cw)
+    return _pack80(r), flags | r.flags
+
+
+def patan(y: int, x: int, cw: int) -> tuple[int, int]:
+    """FPATAN: the angle of the point (x, y) = (ST(0), ST(1)), atan2(y, x) in -pi..pi,
+    which replaces ST(1) before the pop. Zeros and infinities follow IEEE atan2 (the
+    angles pi/4, pi/2, 3pi/4 and pi are rounded like any other result)."""
+    py, px = _decode(y), _decode(x)
+    special = _special(y, py, x, px)
+    if special:
+        return special
+    flags = _denormal(px, py)
+    if py.kind is _Kind.ZERO and px.kind is not _Kind.INF:
+        if px.sign == 0:
+            return y, flags
+        return _angle(py.sign, 4, cw, flags)
+    if _Kind.INF in (px.kind, py.kind) or px.kind is _Kind.ZERO:
+        quarters = _special_angle(py, px)
+        if quarters == 0:
+            return py.sign << 79, flags
+        return _angle(py.sign, quarters, cw, flags)
+    r = _correctly_rounded(py.sign, lambda bits: (0, elementary.atan2(
+        py.sig, py.exp, bool(px.sign), px.sig, px.exp, bits)), cw)
+    return _pack80(r), flags | r.flags
+
+
+def _special_angle(py: _Operand, px: _Operand) -> int:
+    """|atan2(y, x)| in quarters of pi for an infinite operand or a zero x (y not zero)."""
+    if py.kind is _Kind.INF:
+        if px.kind is _Kind.INF:
+            return 3 if px.sign else 1
+        return 2
+    if px.kind is _Kind.ZERO:
+        return 2
+    return 4 if px.sign else 0  # x infinite, y finite
+
+
+def _angle(sign: int, quarters: int, cw: int, flags: int) -> tuple[int, int]:
+    """(-1)**sign * quarters * pi/4, correctly rounded (pi within 4 units)."""
+    def approx(bits: int) -> Signed:
+        return 0, Approx(elementary.pi_fixed(bits + 8) * quarters, -(bits + 10), 4 * quarters)
+    r = _correctly_rounded(sign, approx, cw)
+    return _pack80(r), flags | r.flags
+
+
+def yl2x(x: int, y: int, cw: int) -> tuple[int, int]:
+    """FYL2X: y * log2(x) for x = ST(0), y = ST(1); it replaces ST(1) before the pop.
+
+    x below zero (not -0) is invalid; log2(+-0) is -inf, log2(+inf) +inf and log2(1) +0,
+    and the product follows `_times_log`. A power of two gives an exact product, rounded
+    once.
+    """
+    px, py = _decode(x), _decode(y)
+    special = _special(x, px, y, py)
+    if special:
+        return special
+    if px.kind is _Kind.ZERO:
+        return _times_log(py, _Log("inf", 1), cw, 0)
+    if px.sign:
+        return INDEFINITE, IE
+    if px.kind is _Kind.INF:
+        return _times_log(py, _Log("inf"), cw, _denormal(py))
+    return _times_log(py, _log2_of(px.sig, px.exp), cw, _denormal(px, py))
+
+
+def yl2xp1(x: int, y: int, cw: int) -> tuple[int, int]:
+    """FYL2XP1: y * log2(x + 1) for x = ST(0), y = ST(1); it replaces ST(1) before the pop.
+
+    Intel documents it for |x| < 1 - sqrt(2)/2 only; pentsim computes it for every x > -1,
+    as the host does. x = -1 is log2(0) = -inf, as in FYL2X, x < -1 is invalid, and
+    log2(1 +- 0) is +-0.
+    """
+    px, py = _decode(x), _decode(y)
+    special = _special(x, px, y, py)
+    if special:
+        return special
+    flags = _denormal(px, py)
+    if px.kind is _Kind.ZERO:
+        return _times_log(py, _Log("zero", px.sign), cw, flags)
+    if px.kind is _Kind.INF:
+        return (INDEFINITE, IE) if px.sign else _times_log(py, _Log("inf"), cw, flags)
+    # 1 + x exactly, as m * 2**ulp
+    ulp = min(px.exp, 0)
+    m = (1 << -ulp) + (-1 if px.sign else 1) * (px.sig << (px.exp - ulp))
+    if m < 0:
+        return INDEFINITE, IE
+    if m == 0:
+        return _times_log(py, _Log("inf", 1), cw, 0)
+    return _times_log(py, _log2_of(m, ulp), cw, flags)
+
+
+class _Log(NamedTuple):
+    """log2 of FYL2X's or FYL2XP1's operand: an infinity or a zero (with its sign), an exact
+    integer, or a value to approximate (`approx(bits)` gives (sign, Approx))."""
+
+    kind: str  # "inf", "zero", "exact", "approx"
+    sign: int = 0
+    exact: int = 0
+    approx: Callable[[int], Signed] | None = None
+
+
+def _log2_of(m: int, e: int) -> _Log:
+    """log2(m * 2**e) for m * 2**e > 0: exact when that is a power of two."""
+    if m & (m - 1) == 0:
+        k = e + m.bit_length() - 1
+        return _Log("zero") if k == 0 else _Log("exact", int(k < 0), abs(k))
+    return _Log("approx", approx=lambda bits: elementary.log2(m, e, bits))
+
+
+def _times_log(y: _Operand, log: _Log, cw: int, flags: int) -> tuple[int, int]:
+    """y * L with the rules of a product: 0 * inf is invalid, and -inf (log2 of zero) times
+    a finite y that is not zero raises ZE, as a division by zero would."""
+    if log.kind == "inf":
+        if y.kind is _Kind.ZERO:
+            return INDEFINITE, IE
+        if log.sign and y.kind is _Kind.FINITE:
+            return _inf(y.sign ^ 1), ZE
+        return _inf(y.sign ^ log.sign), flags
+    if y.kind is _Kind.INF:
+        return (INDEFINITE, IE) if log.kind == "zero" else (_inf(y.sign ^ log.sign), flags)
+    if y.kind is _Kind.ZERO or log.kind == "zero":
+        return (y.sign ^ log.sign) << 79, flags
+    if log.kind == "exact":
+        return _finish_exact(y.sign ^ log.sign, y.sig * log.exact, y.exp, cw, flags)
+    approx = log.approx
+
+    def product(bits: int) -> Signed:
+        sign, a = approx(bits)
+        return sign, Approx(a.m * y.sig, a.e + y.exp, a.err * y.sig)
+    r = _correctly_rounded(y.sign, product, cw)
+    return _pack80(r), flags | r.flags
 
 
 # --- conveniences --------------------------------------------------------------------------

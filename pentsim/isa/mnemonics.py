@@ -48,10 +48,12 @@ MMX = (
 
 X87 = (
     "fld", "fild", "fst", "fstp", "fist", "fistp", "fldcw", "fnstcw", "fstcw", "fnstsw",
-    "fstsw", "fldz", "fld1", "fldpi", "fadd", "faddp", "fiadd", "fsub", "fsubr", "fsubp",
-    "fsubrp", "fisub", "fmul", "fmulp", "fimul", "fdiv", "fdivr", "fdivp", "fdivrp", "fxch",
-    "fchs", "fabs", "fsqrt", "fcom", "fcomp", "fcompp", "ftst", "frndint", "fninit", "finit",
-    "fwait",
+    "fstsw", "fldz", "fld1", "fldpi", "fldl2t", "fldl2e", "fldlg2", "fldln2", "fbld", "fbstp",
+    "fadd", "faddp", "fiadd", "fsub", "fsubr", "fsubp", "fsubrp", "fisub", "fisubr", "fmul",
+    "fmulp", "fimul", "fdiv", "fdivr", "fdivp", "fdivrp", "fidiv", "fidivr", "fxch", "fchs",
+    "fabs", "fsqrt", "fcom", "fcomp", "fcompp", "fucom", "fucomp", "fucompp", "ficom",
+    "ficomp", "ftst", "fxam", "frndint", "fprem", "fprem1", "fscale", "fxtract", "fninit",
+    "finit", "fwait",
 )
 
 ALIASES = {

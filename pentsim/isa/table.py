@@ -197,6 +197,9 @@ def _mmx_rows() -> list[Spec]:
     return rows
 
 
+_CC = f80.C0 | f80.C1 | f80.C2 | f80.C3
+
+
 def _x87_rows() -> list[Spec]:
     arith = {"fadd": (f80.add, False), "fsub": (f80.sub, False), "fsubr": (f80.sub, True),
              "fmul": (f80.mul, False), "fdiv": (f80.div, False), "fdivr": (f80.div, True)}
@@ -211,7 +214,11 @@ def _x87_rows() -> list[Spec]:
         Spec("fstsw", "fstsw", dst="w"),
         Spec("fldz", "fconst", dst="none", extra={"value": lambda cw: f80.ZERO}),
         Spec("fld1", "fconst", dst="none", extra={"value": lambda cw: f80.ONE}),
-        Spec("fldpi", "fconst", dst="none", extra={"value": lambda cw: f80.pi(cw)[0]}),
+        *(Spec(f"fld{name}", "fconst", dst="none",
+               extra={"value": lambda cw, name=name: f80.constant(name, cw)[0]})
+          for name in ("pi", "l2t", "l2e", "lg2", "ln2")),
+        Spec("fbld", "fbld", f80.from_bcd, dst="r"),
+        Spec("fbstp", "fbstp", f80.to_bcd, dst="w"),
         Spec("fxch", "fxch", dst="rw"),
         Spec("fchs", "funary", f80.chs, dst="none"),
         Spec("fabs", "funary", f80.abs_, dst="none"),
@@ -221,6 +228,18 @@ def _x87_rows() -> list[Spec]:
         Spec("fcom", "fcom", f80.compare, dst="r", extra={"pops": 0}),
         Spec("fcomp", "fcom", f80.compare, dst="r", extra={"pops": 1}),
         Spec("fcompp", "fcom", f80.compare, dst="none", extra={"pops": 2}),
+        Spec("fucom", "fcom", f80.compare_unordered, dst="r", extra={"pops": 0}),
+        Spec("fucomp", "fcom", f80.compare_unordered, dst="r", extra={"pops": 1}),
+        Spec("fucompp", "fcom", f80.compare_unordered, dst="none", extra={"pops": 2}),
+        Spec("ficom", "ficom", f80.compare, dst="r", extra={"pops": 0}),
+        Spec("ficomp", "ficom", f80.compare, dst="r", extra={"pops": 1}),
+        Spec("fxam", "fxam", f80.examine, dst="none"),
+        # ST(0) = fn(ST(0), ST(1)); `cc` is the status bits the op defines (the rest stay)
+        Spec("fprem", "fbinary", f80.prem, dst="none", extra={"cw": False, "cc": _CC}),
+        Spec("fprem1", "fbinary", f80.prem1, dst="none", extra={"cw": False, "cc": _CC}),
+        Spec("fscale", "fbinary", f80.scale, dst="none", extra={"cw": True, "cc": f80.C1}),
+        # ST(0) = the first value, then the second (if any) is pushed
+        Spec("fxtract", "fpush", f80.extract, dst="none", extra={"cw": False}),
         Spec("fninit", "finit", dst="none"), Spec("finit", "finit", dst="none"),
         Spec("fwait", "nop", dst="none"),
     ]
@@ -228,7 +247,8 @@ def _x87_rows() -> list[Spec]:
         rows.append(Spec(name, "farith", fn, extra={"reverse": reverse, "pop": False}))
         rows.append(Spec(name + "p", "farith", fn, extra={"reverse": reverse, "pop": True}))
     for name, fn, reverse in (("fiadd", f80.add, False), ("fisub", f80.sub, False),
-                              ("fimul", f80.mul, False)):
+                              ("fisubr", f80.sub, True), ("fimul", f80.mul, False),
+                              ("fidiv", f80.div, False), ("fidivr", f80.div, True)):
         rows.append(Spec(name, "fiarith", fn, dst="r", extra={"reverse": reverse}))
     return [r for r in rows if r.mnemonic in FAMILY]
 

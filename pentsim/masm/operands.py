@@ -303,9 +303,10 @@ def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]
     """Make MASM's implied operands explicit, so the encoder and interpreter see them.
 
     `FADD` alone is `FADDP ST(1), ST` (and likewise FSUB, FSUBR, FMUL, FDIV, FDIVR);
-    `FADDP` alone is `FADDP ST(1), ST`; `FADD ST(i)` is `FADD ST, ST(i)`; `FXCH`, `FCOM`
-    and `FCOMP` alone mean ST(1). `IMUL r, imm` is `IMUL r, r, imm`; `RET 0` is `RET`
-    (MSVC prints `ret 0` for a plain C3). String instructions: see `string_operands`.
+    `FADDP` alone is `FADDP ST(1), ST`; `FADD ST(i)` is `FADD ST, ST(i)`; `FXCH`, `FCOM`,
+    `FCOMP`, `FUCOM` and `FUCOMP` alone mean ST(1). `IMUL r, imm` is `IMUL r, r, imm`;
+    `RET 0` is `RET` (MSVC prints `ret 0` for a plain C3). String instructions: see
+    `string_operands`.
     """
     if mnemonic in mnemonics.SIZED_BY_OPERANDS or mnemonic in mnemonics.STRING:
         return string_operands(mnemonic, ops, loc)
@@ -324,7 +325,7 @@ def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]
             return _POPPING_FORM[mnemonic], [_ST1, _ST]
         if mnemonic in _ARITH_X87:
             return mnemonic, [_ST1, _ST]
-        if mnemonic in ("fxch", "fcom", "fcomp"):
+        if mnemonic in ("fxch", "fcom", "fcomp", "fucom", "fucomp"):
             return mnemonic, [_ST1]  # the encoder adds ST(0), as iced lists it
     if len(ops) == 1 and mnemonic in _POPPING_FORM and isinstance(ops[0], Reg) \
             and ops[0].reg.kind == "st":

@@ -522,7 +522,8 @@ class X87Form:
         return self.snippet.op.replace("rdi", "esi")
 
     def fields(self) -> tuple[tuple[int, int], ...]:
-        own = ((_R, self.snippet.r_bytes),) if self.snippet.r_bytes else ()
+        own = tuple((offset, nbytes) for offset, nbytes in
+                    ((_R, self.snippet.r_bytes), (x87_host.R2, self.snippet.r2_bytes)) if nbytes)
         return own + self.results
 
     def records(self, n: int, seed: int) -> tuple[np.ndarray, dict[str, list[int]]]:
@@ -578,10 +579,10 @@ _MEMORY87 = ((4, "dword", _SINGLES, "m32"), (8, "qword", _DOUBLES, "m64"))
 
 
 def _from_x87_host() -> list[X87Form]:
-    """Every x87_host snippet whose mnemonic pentsim has (not FUCOM), with its inputs."""
+    """Every x87_host snippet, with its inputs."""
     return [X87Form(name, snippet, _CASES[name].inputs,
                     COMPARE_SW if _CASES[name].flags == x87_host.COMPARE_FLAGS else ARITH_SW)
-            for name, snippet in x87_host.SNIPPETS.items() if name != "fucom"]
+            for name, snippet in x87_host.SNIPPETS.items()]
 
 
 def _arith_forms() -> list[X87Form]:

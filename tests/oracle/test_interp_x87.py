@@ -35,8 +35,7 @@ def test_matches_host(form: interp.X87Form) -> None:
 
 
 def test_every_x87_host_snippet_is_run() -> None:
-    """All but FUCOM, which pentsim does not have."""
-    assert set(x87_host.SNIPPETS) - set(FORMS) == {"fucom"}
+    assert set(x87_host.SNIPPETS) <= set(FORMS)
 
 
 def test_comparison_sees_a_missing_pop(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -12,11 +12,13 @@ Each op is a `Snippet` (load the operands, the instruction under test, store the
 
 Record layout (`STRIDE` bytes per case):
 
-    +0   A   first operand (10-byte extended, or 2/4/8 bytes for integer and m32/m64 loads)
-    +16  B   second operand (extended)
+    +0   A   first operand (10-byte extended, or 2/4/8/10 bytes for integer, m32/m64 and
+             BCD loads)
+    +16  B   second operand (extended, or 2/4 bytes for FICOM's integer)
     +32  CW  control word loaded with FLDCW before the snippet
     +34  SW  status word stored with FNSTSW right after the instruction under test
     +48  R   result (10, 8, 4 or 2 bytes)
+    +64  R2  a second result (FXTRACT, FPTAN, FSINCOS: what lies below the new top)
 
 Every record starts with FNCLEX and FLDCW, so the status word shows only what the
 instruction under test raised, and ends with FNINIT, so the stack is empty again and the
@@ -36,13 +38,14 @@ import numpy as np
 from pentsim.isa import f80
 from tests.oracle.jit import HostFunction
 
-A, B, CW, SW, R = 0, 16, 32, 34, 48
-STRIDE = 64
+A, B, CW, SW, R, R2 = 0, 16, 32, 34, 48, 64
+STRIDE = 80
 EXCEPTION_MASKS = 0x3F
 
 _LOAD_A = "fld tbyte ptr [rdi]"
 _LOAD_BA = "fld tbyte ptr [rdi+16]; fld tbyte ptr [rdi]"  # ST(0) = A, ST(1) = B
 _STORE_R = "fstp tbyte ptr [rdi+48]"
+_STORE_R2 = "fstp tbyte ptr [rdi+64]"
 _POP = "fstp st(0)"
 
 
@@ -58,8 +61,9 @@ class Snippet:
     op: str
     stores: str
     a_bytes: int  # size of operand A in the record (0: no operand)
-    b_bytes: int  # size of operand B (0 or 10)
+    b_bytes: int  # size of operand B (0, 2, 4 or 10)
     r_bytes: int  # size of the result (0: the op leaves only flags)
+    r2_bytes: int = 0  # size of the second result at R2 (0 or 10)
 
 
 def _binary(op: str) -> Snippet:
@@ -76,6 +80,29 @@ def _load(size: str, nbytes: int) -> Snippet:
 
 def _store(op: str, size: str, nbytes: int, pops: bool) -> Snippet:
     return Snippet(_LOAD_A, f"{op} {size} ptr [rdi+48]", "" if pops else _POP, 10, 0, nbytes)
+
+
+def _into_st0(op: str) -> Snippet:
+    """An op on ST(0) and ST(1) that leaves its result in ST(0) (FPREM, FSCALE)."""
+    return Snippet(_LOAD_BA, op, f"{_STORE_R}; {_POP}", 10, 10, 10)
+
+
+def _popping(op: str) -> Snippet:
+    """An op on ST(0) and ST(1) that replaces ST(1) and pops (FPATAN, FYL2X, FYL2XP1)."""
+    return Snippet(_LOAD_BA, op, _STORE_R, 10, 10, 10)
+
+
+def _pushing(op: str) -> Snippet:
+    """An op that replaces ST(0) and pushes a second value (FXTRACT, FPTAN, FSINCOS): the
+    new ST(0) goes to R, the one below it to R2. When the op pushes nothing (FPTAN out of
+    range), R2 receives the indefinite of an empty register, after SW has been stored."""
+    return Snippet(_LOAD_A, op, f"{_STORE_R}; {_STORE_R2}", 10, 0, 10, 10)
+
+
+def _int_source(op: str, size: str, nbytes: int, r_bytes: int) -> Snippet:
+    """ST(0) op= the integer at B (FIDIV, FICOM …): the result, if any, stored from ST(0)."""
+    stores = _STORE_R if r_bytes else ("" if op.startswith("ficomp") else _POP)
+    return Snippet(_LOAD_A, f"{op} {size} ptr [rdi+16]", stores, 10, nbytes, r_bytes)
 
 
 SNIPPETS: dict[str, Snippet] = {
@@ -108,13 +135,41 @@ SNIPPETS: dict[str, Snippet] = {
     "fucom": Snippet(_LOAD_BA, "fucom st(1)", f"{_POP}; {_POP}", 10, 10, 0),
     "ftst": Snippet(_LOAD_A, "ftst", _POP, 10, 0, 0),
     "fldpi": Snippet("", "fldpi", _STORE_R, 0, 0, 10),
+    **{op: Snippet("", op, _STORE_R, 0, 0, 10) for op in ("fldl2t", "fldl2e", "fldlg2", "fldln2")},
+    "fbld": _load("fbld tbyte", 10),
+    "fbstp": _store("fbstp", "tbyte", 10, pops=True),
+    "fprem": _into_st0("fprem"),
+    "fprem1": _into_st0("fprem1"),
+    "fscale": _into_st0("fscale"),
+    "fxtract": _pushing("fxtract"),
+    "fxam": Snippet(_LOAD_A, "fxam", _POP, 10, 0, 0),
+    "fucomp": Snippet(_LOAD_BA, "fucomp st(1)", _POP, 10, 10, 0),
+    "fucompp": Snippet(_LOAD_BA, "fucompp", "", 10, 10, 0),
+    **{f"{op}_m{bits}": _int_source(op, size, bits // 8, 0 if "com" in op else 10)
+       for op in ("fisubr", "fidiv", "fidivr", "ficom", "ficomp")
+       for size, bits in (("word", 16), ("dword", 32))},
 }
+
+# The transcendentals, which the host's microcode computes to its own last bits (see
+# f80's docstring): not part of `SNIPPETS`, whose every op must match bit for bit, but
+# run the same way by `run` for the special-value tests and the measurement.
+TRANSCENDENTAL_SNIPPETS: dict[str, Snippet] = {
+    "fsin": _unary("fsin"),
+    "fcos": _unary("fcos"),
+    "f2xm1": _unary("f2xm1"),
+    "fptan": _pushing("fptan"),
+    "fsincos": _pushing("fsincos"),
+    "fpatan": _popping("fpatan"),
+    "fyl2x": _popping("fyl2x"),
+    "fyl2xp1": _popping("fyl2xp1"),
+}
+ALL_SNIPPETS = SNIPPETS | TRANSCENDENTAL_SNIPPETS
 
 
 @functools.cache
 def host_function(name: str) -> HostFunction:
     """The native loop for one snippet, assembled on first use and kept for the process."""
-    snippet = SNIPPETS[name]
+    snippet = ALL_SNIPPETS[name]
     prologue = "; ".join(s for s in ("fnclex", f"fldcw word ptr [rdi+{CW}]", snippet.loads) if s)
     epilogue = "; ".join(
         s for s in ("fnstsw ax", f"mov word ptr [rdi+{SW}], ax", snippet.stores, "fninit") if s
@@ -146,9 +201,9 @@ def run(
     `a` and `b` hold one operand per case where the snippet takes them: extended values as
     80-bit ints, integers as Python ints (stored in two's complement), m32/m64 as bit
     patterns. Results come back as unsigned bit patterns of the snippet's result size (0 for
-    compares, which only leave flags).
+    compares, which only leave flags); with a second result, as R | R2 << 80.
     """
-    snippet = SNIPPETS[name]
+    snippet = ALL_SNIPPETS[name]
     n = len(cws)
     records = np.zeros((n, STRIDE), dtype=np.uint8)
     records[:, CW : CW + 2] = _column([cw | EXCEPTION_MASKS for cw in cws], 2)
@@ -159,6 +214,8 @@ def run(
             records[:, offset : offset + nbytes] = _column(values, nbytes)
     records = host_function(name)(records)
     results = _read(records, R, snippet.r_bytes) if snippet.r_bytes else [0] * n
+    if snippet.r2_bytes:
+        results = [r | r2 << 80 for r, r2 in zip(results, _read(records, R2, snippet.r2_bytes))]
     return results, _read(records, SW, 2)
 
 
@@ -399,6 +456,101 @@ def ieee_bits(rng: random.Random, n: int, exp_bits: int, frac_bits: int) -> list
     return out
 
 
+def remainder_pairs(rng: random.Random, n: int) -> tuple[list[int], list[int]]:
+    """(a, b) for FPREM and FPREM1: every exponent difference from below 0 to far beyond 64
+    (the partial reductions), exact multiples and halfway cases of b (zero remainders, the
+    quotient bits, FPREM1's ties), denormal divisors, and the general mix."""
+    pairs = []
+    for _ in range(n):
+        kind = rng.randrange(8)
+        b = ext_value(rng)
+        if kind < 2:
+            pairs.append(_pair(rng))
+            continue
+        b_exp = b >> 64 & 0x7FFF
+        if kind == 2:  # a multiple of b, or a half-multiple: remainders 0 and b/2
+            q = rng.getrandbits(rng.randrange(1, 12))
+            value = f80.mul(f80.from_int(2 * q + rng.getrandbits(1))[0], b, 0x037F)[0]
+            pairs.append((f80.mul(value, f80.HALF, 0x037F)[0], b))
+            continue
+        if kind == 3:  # a denormal or tiny divisor
+            b = _ext(rng.getrandbits(1), rng.choice((0, 1, 2)), _denormal_sig(rng))
+            b_exp = 1
+        if kind in (3, 4):  # differences of a few hundred, around every multiple of 32
+            near32 = 32 * rng.randrange(1, 12) + rng.randrange(-2, 3)
+            d = rng.choice((rng.randrange(-3, 70), near32))
+        else:
+            d = rng.randrange(-5, 300)
+        a_exp = min(max(b_exp + d, 1), 0x7FFE)
+        pairs.append((_ext(rng.getrandbits(1), a_exp, _sig(rng)), b))
+    return [a for a, _ in pairs], [b for _, b in pairs]
+
+
+def scale_pairs(rng: random.Random, n: int) -> tuple[list[int], list[int]]:
+    """(a, b) for FSCALE: b small integers and fractions (trunc toward zero), counts that
+    reach the ends of the range from any a, huge and infinite counts, and the mix."""
+    pairs = []
+    for _ in range(n):
+        kind = rng.randrange(6)
+        a = ext_value(rng) if rng.randrange(3) else edge_value(rng, EXT_EDGES)
+        if kind == 0:
+            pairs.append(_pair(rng))
+            continue
+        if kind == 1:  # a fraction: trunc is 0 (or -0), and signs of zero
+            count = _ext(rng.getrandbits(1), _BIAS - rng.randrange(1, 70), _sig(rng))
+        elif kind == 2:  # a count that takes a to the edges of the range, or past them
+            target = rng.choice(EXT_EDGES) + rng.randrange(-3, 4)
+            k = target - ((a >> 64 & 0x7FFF) - _BIAS)
+            count = f80.from_int(k)[0] if -(1 << 62) < k < 1 << 62 else 0
+            if rng.getrandbits(1):  # plus a fraction, which trunc drops
+                count = f80.add(count, _ext(int(k < 0), _BIAS - 1, _sig(rng)), 0x0F7F)[0]
+        elif kind == 3:
+            count = f80.from_int(rng.randrange(-80, 80))[0]
+        elif kind == 4:  # huge counts, infinities
+            count = _ext(rng.getrandbits(1), rng.choice((0x7FFF, _BIAS + rng.randrange(14, 80))),
+                         _TOP | rng.getrandbits(63) * (rng.randrange(3) > 0))
+        else:
+            count = _special(rng)
+        pairs.append((a, count))
+    return [a for a, _ in pairs], [b for _, b in pairs]
+
+
+def bcd_values(rng: random.Random, n: int) -> list[int]:
+    """Packed BCD operands for FBLD: valid digits of every length, nibbles above 9 (which
+    the host weighs as 10..15), and sign bytes with other bits than the sign."""
+    out = []
+    for _ in range(n):
+        length = rng.randrange(0, 19)
+        invalid = rng.randrange(4) == 0
+        nibbles = [rng.randrange(16 if invalid else 10) for _ in range(length)]
+        value = sum(d << 4 * k for k, d in enumerate(nibbles))
+        sign_byte = rng.choice((0, 0x80, rng.getrandbits(8)))
+        out.append(sign_byte << 72 | value)
+    return out
+
+
+def bcd_stores(rng: random.Random, n: int) -> list[int]:
+    """Operands for FBSTP: the integer edges (ties, halves), values around 10**18 and the
+    largest that still fit, and the general mix."""
+    out = []
+    for _ in range(n):
+        kind = rng.randrange(4)
+        if kind == 0:
+            limit = 10**18 + rng.randrange(-3, 3)
+            value = f80.from_int(limit)[0]
+            nudge = _ext(0, _BIAS - 1, _TOP)  # +-0.5 … +-1.5 steps across the limit
+            for _ in range(rng.randrange(3)):
+                value = f80.add(value, nudge ^ (rng.getrandbits(1) << 79), 0x037F)[0]
+            out.append(value | rng.getrandbits(1) << 79)
+        elif kind == 1:
+            out.append(halves(rng, 1)[0])
+        elif kind == 2:
+            out.append(edge_value(rng, (59, 60, 0, -1, 30)))
+        else:
+            out.append(ext_value(rng))
+    return out
+
+
 # --- the comparison ----------------------------------------------------------------------------
 # The CI test and tools/sweep_x87.py must run the same comparison, so the table of ops (each
 # snippet with the f80 call that should match it and its input mix) lives here.
@@ -461,6 +613,43 @@ def _fild(bits: int) -> OracleCase:
     )
 
 
+def _int_operand(bits: int) -> Callable[[random.Random, int], Operands]:
+    """An extended ST(0) and an integer of `bits` bits (FIDIV, FICOM …)."""
+    return lambda rng, n: (ext_values(rng, n), ints(rng, n, bits))
+
+
+def _int_arith(op: str, bits: int) -> OracleCase:
+    fn, reverse = {"fisubr": (f80.sub, True), "fidiv": (f80.div, False),
+                   "fidivr": (f80.div, True)}[op]
+
+    def model(a: int, b: int, cw: int) -> tuple[int, int]:
+        m = f80.from_int(b)[0]
+        return fn(m, a, cw) if reverse else fn(a, m, cw)
+
+    return OracleCase(f"{op}_m{bits}", model, _int_operand(bits))
+
+
+def _int_compare(op: str, bits: int) -> OracleCase:
+    def model(a: int, b: int, cw: int) -> tuple[int, int]:
+        cc, flags = f80.compare(a, f80.from_int(b)[0])
+        return 0, cc | flags
+
+    return OracleCase(f"{op}_m{bits}", model, _int_operand(bits), COMPARE_FLAGS)
+
+
+def _extract(a: int, cw: int) -> tuple[int, int]:
+    exponent, significand, flags = f80.extract(a)
+    return significand | exponent << 80, flags
+
+
+def _examine(a: int, cw: int) -> tuple[int, int]:
+    return 0, f80.examine(a)
+
+
+def _constant(name: str) -> OracleCase:
+    return OracleCase(f"fld{name}", lambda cw: f80.constant(name, cw), lambda rng, n: ())
+
+
 CASES: tuple[OracleCase, ...] = (
     OracleCase("fld_m32", lambda a, cw: f80.from_f32(a), _ieee(8, 23)),
     OracleCase("fld_m64", lambda a, cw: f80.from_f64(a), _ieee(11, 52)),
@@ -489,6 +678,18 @@ CASES: tuple[OracleCase, ...] = (
     OracleCase("fucom", _compare(quiet=True), ext_pairs, COMPARE_FLAGS),
     OracleCase("ftst", _ftst, _values(), COMPARE_FLAGS),
     OracleCase("fldpi", f80.pi, lambda rng, n: ()),
+    *(_constant(name) for name in ("l2t", "l2e", "lg2", "ln2")),
+    OracleCase("fbld", lambda a, cw: f80.from_bcd(a), lambda rng, n: (bcd_values(rng, n),)),
+    OracleCase("fbstp", f80.to_bcd, lambda rng, n: (bcd_stores(rng, n),)),
+    OracleCase("fprem", lambda a, b, cw: f80.prem(a, b), remainder_pairs, COMPARE_FLAGS),
+    OracleCase("fprem1", lambda a, b, cw: f80.prem1(a, b), remainder_pairs, COMPARE_FLAGS),
+    OracleCase("fscale", f80.scale, scale_pairs),
+    OracleCase("fxtract", _extract, _values(EXT_EDGES)),
+    OracleCase("fxam", _examine, _values(), COMPARE_FLAGS),
+    OracleCase("fucomp", _compare(quiet=True), ext_pairs, COMPARE_FLAGS),
+    OracleCase("fucompp", _compare(quiet=True), ext_pairs, COMPARE_FLAGS),
+    *(_int_arith(op, bits) for op in ("fisubr", "fidiv", "fidivr") for bits in (16, 32)),
+    *(_int_compare(op, bits) for op in ("ficom", "ficomp") for bits in (16, 32)),
 )
 
 
