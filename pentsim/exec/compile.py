@@ -1322,7 +1322,7 @@ def _build_fist(instr: Instr, row: Spec, ctx: Context) -> Op:
 
 def _build_fldcw(instr: Instr, row: Spec, ctx: Context) -> Op:
     st, nxt, get = ctx.state, _next(instr), reader(instr.operands[0], ctx)
-    loads = getattr(ctx.memory, "cw_loads", None)  # a traced run tells timing the new CW
+    loads = _cw_log(ctx)  # a traced run tells timing the new CW
 
     def fldcw() -> int:
         st.cw = (get() & 0x1F3F) | 0x0040  # reserved bits: 6 reads as 1, 15:13 and 7 as 0
@@ -1567,6 +1567,93 @@ def _build_finit(instr: Instr, row: Spec, ctx: Context) -> Op:
     return finit
 
 
+def _build_ffree(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FFREE ST(i): tag the register empty; TOP and the value stay, C1 is cleared (Intel
+    leaves C0-C3 undefined; the host clears C1 and keeps the others)."""
+    st, nxt, j = ctx.state, _next(instr), instr.operands[0].reg.number
+
+    def ffree() -> int:
+        st.tags[(st.top + j) & 7] = TAG_EMPTY
+        st.sw &= ~_C1
+        return nxt
+    return ffree
+
+
+def _build_fstack(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FINCSTP, FDECSTP: move TOP by one without touching tags or values; C1 = 0."""
+    st, nxt, step = ctx.state, _next(instr), row.extra["step"]
+
+    def fstack() -> int:
+        st.top = (st.top + step) & 7
+        st.sw &= ~_C1
+        return nxt
+    return fstack
+
+
+_CLEARED_BY_FCLEX = 0x80FF  # B, ES, SF and the six exception flags; C0-C3 and TOP stay
+
+
+def _build_fclex(instr: Instr, row: Spec, ctx: Context) -> Op:
+    st, nxt = ctx.state, _next(instr)
+
+    def fclex() -> int:
+        st.sw &= ~_CLEARED_BY_FCLEX
+        return nxt
+    return fclex
+
+
+def _cw_log(ctx: Context):
+    """Where a traced run records control words an instruction loads (FDIV's timing)."""
+    return getattr(ctx.memory, "cw_loads", None)
+
+
+def _build_fstenv(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FNSTENV/FSTENV (28 bytes) and FNSAVE/FSAVE (the 28 plus ST(0)..ST(7), 108 bytes).
+
+    After storing, FNSTENV masks every exception (CW |= 3Fh) and FNSAVE initialises the
+    FPU as FNINIT does (Intel SDM Vol. 2, FSTENV and FSAVE)."""
+    st, nxt, write = ctx.state, _next(instr), ctx.memory.write
+    ea, save, loads = address_fn(instr.operands[0], st.gpr), row.extra["registers"], _cw_log(ctx)
+
+    def fstenv() -> int:
+        base = ea()
+        for k, word in enumerate(st.environment()):
+            write((base + 4 * k) & M32, 4, word)
+        if save:
+            for j in range(8):
+                write((base + 28 + 10 * j) & M32, 10, st.st(j))
+            st.fpu_reset()
+            st.mmx_since = None
+        else:
+            st.cw |= 0x3F
+        if loads is not None:
+            loads.append(st.cw)
+        return nxt
+    return fstenv
+
+
+def _build_fldenv(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FLDENV (28 bytes) and FRSTOR (108 bytes): the inverse of FNSTENV and FNSAVE."""
+    st, nxt, read = ctx.state, _next(instr), ctx.memory.read
+    ea, restore, loads = address_fn(instr.operands[0], st.gpr), row.extra["registers"], \
+        _cw_log(ctx)
+
+    def fldenv() -> int:
+        base = ea()
+        words = [read((base + 4 * k) & M32, 4) for k in range(7)]
+        if restore:
+            top = words[1] >> 11 & 7
+            for j in range(8):
+                value = read((base + 28 + 10 * j) & M32, 10)
+                p = (top + j) & 7
+                st.sexp[p], st.mant[p] = value >> 64, value & f80.SIG_MASK
+        st.load_environment(words)
+        if loads is not None:
+            loads.append(st.cw)
+        return nxt
+    return fldenv
+
+
 BUILDERS: dict[str, Callable[[Instr, Spec, Context], Op]] = {
     "mov": _build_mov, "movx": _build_movx, "lea": _build_lea, "xchg": _build_xchg,
     "push": _build_push, "pop": _build_pop, "alu": _build_alu, "alu_cf": _build_alu_cf,
@@ -1592,5 +1679,7 @@ BUILDERS: dict[str, Callable[[Instr, Spec, Context], Op]] = {
     "farith": _build_farith, "fiarith": _build_fiarith, "finit": _build_finit,
     "ficom": _build_ficom, "fxam": _build_fxam, "fbinary": _build_fbinary,
     "fpush": _build_fpush, "fbld": _build_fbld, "fbstp": _build_fbstp,
+    "ffree": _build_ffree, "fstack": _build_fstack, "fclex": _build_fclex,
+    "fstenv": _build_fstenv, "fldenv": _build_fldenv,
 }
 

@@ -80,6 +80,32 @@ class CpuState:
     def tag_word(self) -> int:
         return sum(t << (2 * i) for i, t in enumerate(self.tags))
 
+    def environment(self) -> list[int]:
+        """The 28-byte FNSTENV image in the 32-bit protected-mode format, as 7 dwords.
+
+        CW, SW and the tag word with 0xFFFF in their upper halves (what the host stores in
+        the reserved bits), then the instruction pointer, the code selector and opcode, the
+        operand pointer and the data selector. pentsim does not record the last x87
+        instruction and operand, so those are 0 (the data selector's dword keeps its
+        reserved 0xFFFF).
+        """
+        high = 0xFFFF0000
+        return [high | self.cw, high | self.status_word(), high | self.tag_word(), 0, 0, 0,
+                high]
+
+    def load_environment(self, words: list[int]) -> None:
+        """FLDENV: CW (with FLDCW's fixed bits), SW with TOP, and the tags. A register the
+        tag word does not call empty gets the tag of its contents, as the host derives it
+        (a Pentium keeps the loaded tag as it is; the two differ only for a tag word that
+        misdescribes its registers)."""
+        self.cw = (words[0] & 0x1F3F) | 0x0040
+        sw = words[1] & 0xFFFF
+        self.sw, self.top = sw & ~0x3800, sw >> 11 & 7
+        tags = words[2]
+        for i in range(8):
+            empty = tags >> (2 * i) & 3 == TAG_EMPTY
+            self.tags[i] = TAG_EMPTY if empty else tag_of(self.physical(i))
+
     def set_physical(self, i: int, value: int) -> None:
         self.sexp[i] = value >> 64
         self.mant[i] = value & f80.SIG_MASK

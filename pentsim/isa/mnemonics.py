@@ -53,7 +53,8 @@ X87 = (
     "fmulp", "fimul", "fdiv", "fdivr", "fdivp", "fdivrp", "fidiv", "fidivr", "fxch", "fchs",
     "fabs", "fsqrt", "fcom", "fcomp", "fcompp", "fucom", "fucomp", "fucompp", "ficom",
     "ficomp", "ftst", "fxam", "frndint", "fprem", "fprem1", "fscale", "fxtract", "fninit",
-    "finit", "fwait",
+    "finit", "fwait", "ffree", "fincstp", "fdecstp", "fnop", "fnclex", "fclex", "fnstenv",
+    "fstenv", "fldenv", "fnsave", "fsave", "frstor",
 )
 
 ALIASES = {

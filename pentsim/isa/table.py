@@ -241,7 +241,18 @@ def _x87_rows() -> list[Spec]:
         # ST(0) = the first value, then the second (if any) is pushed
         Spec("fxtract", "fpush", f80.extract, dst="none", extra={"cw": False}),
         Spec("fninit", "finit", dst="none"), Spec("finit", "finit", dst="none"),
-        Spec("fwait", "nop", dst="none"),
+        Spec("fwait", "nop", dst="none"), Spec("fnop", "nop", dst="none"),
+        Spec("ffree", "ffree", dst="none"),
+        Spec("fincstp", "fstack", dst="none", extra={"step": 1}),
+        Spec("fdecstp", "fstack", dst="none", extra={"step": -1}),
+        Spec("fnclex", "fclex", dst="none"), Spec("fclex", "fclex", dst="none"),
+        # the 28-byte environment (CW, SW, tags, pointers), and with the registers the
+        # 108-byte state; FNSAVE then initialises the FPU, FNSTENV masks every exception
+        *(Spec(m, "fstenv", dst="w", extra={"registers": regs})
+          for m, regs in (("fnstenv", False), ("fstenv", False), ("fnsave", True),
+                          ("fsave", True))),
+        *(Spec(m, "fldenv", dst="r", extra={"registers": regs})
+          for m, regs in (("fldenv", False), ("frstor", True))),
     ]
     for name, (fn, reverse) in arith.items():
         rows.append(Spec(name, "farith", fn, extra={"reverse": reverse, "pop": False}))

@@ -40,6 +40,11 @@ _MEM_KINDS = {K.MEM, K.MEM_OFFS}
 _BRANCH_KINDS = {K.BR32_1, K.BR32_4}
 
 
+# FNSTENV/FLDENV/FNSAVE/FRSTOR in the 16-bit formats (14 and 94 bytes, a 66h prefix): a
+# listing in a 32-bit segment means the 32-bit ones (28 and 108 bytes), as MASM assembles it.
+_FPU_16BIT_IMAGES = frozenset({iced.MemorySize.FPU_ENV14, iced.MemorySize.FPU_STATE94})
+
+
 @dataclass(frozen=True)
 class Form:
     """One iced encoding of a mnemonic: its Code, operand kinds and memory operand size."""
@@ -68,6 +73,8 @@ def _index() -> dict[int, tuple[Form, ...]]:
         info = iced.OpCodeInfo(code)
         if not info.mode32 or info.address_size == 16 or \
                 info.encoding != iced.EncodingKind.LEGACY or not info.is_instruction:
+            continue
+        if info.memory_size in _FPU_16BIT_IMAGES:
             continue
         kinds = tuple(info.op_kind(i) for i in range(info.op_count))
         size = iced.MemorySizeInfo(info.memory_size).size if info.memory_size else 0
@@ -261,7 +268,7 @@ def _describe(op: Operand) -> str:
     if isinstance(op, Reg):
         return f"{op.reg} ({op.reg.size * 8 if op.reg.kind == 'gpr' else op.reg.kind})"
     if isinstance(op, Mem):
-        return f"{SIZE_NAMES[op.size]} memory" if op.size else "memory"
+        return f"{SIZE_NAMES.get(op.size, f'{op.size}-byte')} memory" if op.size else "memory"
     if isinstance(op, Imm):
         return f"immediate {op.value}"
     return f"label {op}"

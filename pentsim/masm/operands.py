@@ -294,6 +294,7 @@ def _wrap32(value: int, loc: SourceLoc) -> int:
 # ---- MASM's implied operands ---------------------------------------------------------
 
 _ST, _ST1 = Reg(registers.st(0)), Reg(registers.st(1))
+_FPU_IMAGES = frozenset({"fnstenv", "fstenv", "fldenv", "fnsave", "fsave", "frstor"})
 _POPPING_FORM = {"fadd": "faddp", "fsub": "fsubp", "fsubr": "fsubrp", "fmul": "fmulp",
                  "fdiv": "fdivp", "fdivr": "fdivrp"}
 _ARITH_X87 = set(_POPPING_FORM) | set(_POPPING_FORM.values())
@@ -315,6 +316,9 @@ def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]
     if mnemonic == "bound" and len(ops) == 2 and isinstance(ops[1], Mem):
         # the operand is a pair of bounds (m32&32): a DWORD variable names the first one
         return mnemonic, [ops[0], replace(ops[1], size=0)]
+    if mnemonic in _FPU_IMAGES and len(ops) == 1 and isinstance(ops[0], Mem):
+        # a 28- or 108-byte image: whatever the variable's type, it names the first byte
+        return mnemonic, [replace(ops[0], size=0)]
     if mnemonic in ("aam", "aad") and not ops:
         return mnemonic, [Imm(10)]  # the decimal base: D4 0A, D5 0A
     if mnemonic == "bswap" and ops and isinstance(ops[0], Reg) and ops[0].reg.size == 2:

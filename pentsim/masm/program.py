@@ -68,7 +68,9 @@ class Mem:
         else:
             where = f"[{masm_number(self.disp)}]"
         prefix = f"{self.segment}:" if self.segment else ""
-        ptr = f"{SIZE_NAMES[self.size]} ptr " if self.size else ""  # LEA has no size
+        # LEA has no size, and an FNSTENV/FNSAVE image (28, 108 bytes) no MASM size name
+        name = SIZE_NAMES.get(self.size)
+        ptr = f"{name} ptr " if name else ""
         return f"{ptr}{prefix}{where}"
 
 

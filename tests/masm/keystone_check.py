@@ -44,7 +44,7 @@ def keystone_text(instr: Instr) -> str:
             terms.append(hex(op.disp) if not terms else
                          hex(op.disp - (1 << 32) if op.disp >> 31 else op.disp))
             seg = f"{op.segment}:" if op.segment else ""
-            ptr = f"{SIZE_NAMES[op.size]} ptr " if op.size else ""
+            ptr = f"{SIZE_NAMES[op.size]} ptr " if op.size in SIZE_NAMES else ""  # not images
             ops.append(f"{ptr}{seg}[{' + '.join(terms)}]".replace("+ -", "- "))
     # keystone's names: PUSHA/POPA are 16-bit in MASM (66h) but 32-bit in keystone, which
     # names the 16-bit ones PUSHAW/POPAW; XLAT is XLATB

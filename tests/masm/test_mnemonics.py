@@ -54,6 +54,14 @@ SAMPLES |= {
     "loopne": ["short_label"], "loopz": ["short_label"], "loopnz": ["short_label"],
     "xlat": ["", "byte ptr [ebx]"],
 }
+SAMPLES |= {
+    "fucom": ["", "st(2)"], "fucomp": ["", "st(1)"], "ffree": ["st(0)", "st(6)"],
+    "fbld": ["tbyte ptr [esi]"], "fbstp": ["tbyte ptr [edi+10]"],
+}
+for _m in ("fisubr", "fidiv", "fidivr", "ficom", "ficomp"):
+    SAMPLES[_m] = ["word ptr [esi]", "dword ptr [esi+4]"]
+for _m in ("fnstenv", "fstenv", "fldenv", "fnsave", "fsave", "frstor"):
+    SAMPLES[_m] = ["[esi]", "buf"]  # the 32-bit images; a variable's type does not matter
 for _m in ("bt", "bts", "btr", "btc"):
     SAMPLES[_m] = ["eax, ecx", "ax, 5", "dword ptr [esi], 31", "word ptr [esi], cx"]
 # Prefixed forms: every prefix spelling, and REP before CMPS (the same byte as REPE).

@@ -489,17 +489,17 @@ def _join(*parts: str) -> str:
 
 
 @functools.cache
-def x87_host_function(snippet: Snippet) -> HostFunction:
+def x87_host_function(snippet: Snippet, stride: int = x87_host.STRIDE) -> HostFunction:
     """`x87_host.host_function` for any Snippet, which also stores the FSW after the stores."""
     prologue = _join("fnclex", f"fldcw word ptr [rdi+{_CW}]", snippet.loads)
     epilogue = _join("fnstsw ax", f"mov word ptr [rdi+{_SW}], ax", snippet.stores,
                      "fnstsw ax", f"mov word ptr [rdi+{SW_AFTER}], ax", "fninit")
-    return HostFunction(prologue, snippet.op, epilogue, x87_host.STRIDE)
+    return HostFunction(prologue, snippet.op, epilogue, stride)
 
 
 def x87_pentsim_body(snippet: Snippet) -> str:
-    """The same record loop in pentsim's code. It starts with FNINIT, since pentsim has no
-    FNCLEX; the stack is empty then, as it is after the host's FNINIT."""
+    """The same record loop in pentsim's code. It starts with FNINIT where the host's loop
+    ends each record with one, so the stack is empty there too."""
     body = _join("fninit", f"fldcw word ptr [rdi+{_CW}]", snippet.loads, snippet.op,
                  "fnstsw ax", f"mov word ptr [rdi+{_SW}], ax", snippet.stores,
                  "fnstsw ax", f"mov word ptr [rdi+{SW_AFTER}], ax")
@@ -516,6 +516,8 @@ class X87Form:
     inputs: Callable[[random.Random, int], x87_host.Operands]
     flags: int = ARITH_SW
     results: tuple[tuple[int, int], ...] = ()
+    image_bytes: int = 0  # a third input, at IMAGE_IN (FLDENV's and FRSTOR's images)
+    stride: int = x87_host.STRIDE
 
     @property
     def text(self) -> str:
@@ -532,9 +534,10 @@ class X87Form:
         operands = self.inputs(rng, n)
         words = x87_host.CONTROL_WORDS
         cws = [words[i % len(words)] | x87_host.EXCEPTION_MASKS for i in range(n)]
-        records = np.zeros((n, x87_host.STRIDE), np.uint8)
+        records = np.zeros((n, self.stride), np.uint8)
         records[:, _CW : _CW + 2] = x87_host._column(cws, 2)
-        slots = ((_A, self.snippet.a_bytes, "a"), (_B, self.snippet.b_bytes, "b"))
+        slots = ((_A, self.snippet.a_bytes, "a"), (_B, self.snippet.b_bytes, "b"),
+                 (IMAGE_IN, self.image_bytes, "image"))
         given = {"cw": cws}
         for (offset, nbytes, name), values in zip(slots, operands):
             records[:, offset : offset + nbytes] = x87_host._column(values, nbytes)
@@ -545,7 +548,7 @@ class X87Form:
 def x87_compare(form: X87Form, n: int, seed: int) -> Comparison:
     """`form` over n records: pentsim's loop against the host's, on the same bytes."""
     records, given = form.records(n, seed)
-    host = x87_host_function(form.snippet)(records.copy())
+    host = x87_host_function(form.snippet, form.stride)(records.copy())
     pentsim = run_loop(x87_pentsim_body(form.snippet), records)
 
     def columns(done: np.ndarray) -> dict[str, np.ndarray]:
@@ -631,4 +634,77 @@ def _other_forms() -> list[X87Form]:
     ]
 
 
-X87_FORMS: tuple[X87Form, ...] = tuple(_from_x87_host() + _arith_forms() + _other_forms())
+# --- x87 state: the environment and save images ----------------------------------------------
+# A record of IMAGE_STRIDE bytes: the usual fields, the image an instruction stores at
+# IMAGE_OUT (FNSTENV's 28 bytes, FNSAVE's 108), and an image to load at IMAGE_IN. Bytes 12..25
+# of an image hold the last instruction's address, opcode and operand address, which pentsim
+# does not record (it stores 0 there), so they are left out of the comparison.
+
+IMAGE_OUT, IMAGE_IN, IMAGE_STRIDE = 80, 192, 304
+_FILL = "; ".join(f"fld tbyte ptr [rdi+{_A if k % 2 else _B}]" for k in range(8)) + \
+    f"; fninit; fldcw word ptr [rdi+{_CW}]"  # every physical register holds A or B, all empty
+_STENV = f"fnstenv [rdi+{IMAGE_OUT}]"
+_SAVE = f"fnsave [rdi+{IMAGE_OUT}]"
+
+
+def _image(nbytes: int) -> tuple[tuple[int, int], ...]:
+    """The compared parts of a stored image: around the pointer bytes 12..25."""
+    return ((IMAGE_OUT, 12), (IMAGE_OUT + 26, nbytes - 26))
+
+
+def environment_images(rng: random.Random, n: int, registers: bool) -> list[int]:
+    """Images for FLDENV (28 bytes) or FRSTOR (108): any CW with the exceptions masked, any
+    SW but ES and B (a pending exception would be delivered), any tag word and pointers,
+    and for FRSTOR eight registers from the whole operand mix."""
+    out = []
+    for _ in range(n):
+        cw = rng.getrandbits(16) | x87_host.EXCEPTION_MASKS
+        sw = rng.getrandbits(16) & ~0x8080
+        words = [rng.getrandbits(16) << 16 | cw, rng.getrandbits(16) << 16 | sw,
+                 rng.getrandbits(32), *(rng.getrandbits(32) for _ in range(4))]
+        image = sum(w << 32 * k for k, w in enumerate(words))
+        if registers:
+            image |= sum(v << (224 + 80 * j) for j, v in enumerate(x87_host.ext_values(rng, 8)))
+        out.append(image)
+    return out
+
+
+def _state_form(name: str, loads: str, op: str, stores: str, inputs, image_out: int,
+                image_in: int = 0, r_bytes: int = 0) -> X87Form:
+    snippet = Snippet(loads, op, stores, 10, 10, r_bytes)
+    return X87Form(name, snippet, inputs, ARITH_SW | COMPARE_SW, _image(image_out),
+                   image_in, IMAGE_STRIDE)
+
+
+def _state_forms() -> list[X87Form]:
+    """FNSTENV, FNSAVE, FLDENV, FRSTOR, FFREE, FINCSTP, FDECSTP, FNCLEX and FNOP, each seen
+    through the image it (or an FNSTENV after it) stores. The loads leave A and B on a stack
+    whose other registers hold A or B too but are empty, so the tag word has every kind."""
+    pairs = x87_host.ext_pairs
+    stack = f"{_FILL}; fld tbyte ptr [rdi+{_B}]; fld tbyte ptr [rdi+{_A}]"
+    flagged = f"{stack}; fld st(0); fdiv st(0), st(2)"  # some exception flags and C1
+    with_image = {
+        regs: (lambda rng, n, regs=regs: (*pairs(rng, n), environment_images(rng, n, regs)))
+        for regs in (False, True)
+    }
+    forms = [
+        _state_form("fnstenv", flagged, _STENV, f"fnstcw word ptr [rdi+{_R}]", pairs, 28,
+                    r_bytes=2),
+        _state_form("fstenv", flagged, f"fstenv [rdi+{IMAGE_OUT}]",
+                    f"fnstcw word ptr [rdi+{_R}]", pairs, 28, r_bytes=2),
+        _state_form("fnsave", f"{flagged}; fdecstp", _SAVE, f"fnstcw word ptr [rdi+{_R}]",
+                    pairs, 108, r_bytes=2),
+        _state_form("fsave", flagged, f"fsave [rdi+{IMAGE_OUT}]",
+                    f"fnstcw word ptr [rdi+{_R}]", pairs, 108, r_bytes=2),
+        _state_form("fldenv", stack, f"fldenv [rdi+{IMAGE_IN}]", _STENV, with_image[False],
+                    28, 28),
+        _state_form("frstor", stack, f"frstor [rdi+{IMAGE_IN}]", _SAVE, with_image[True],
+                    108, 108),
+    ]
+    for op in ("ffree st(1)", "ffree st(5)", "fincstp", "fdecstp", "fnclex", "fclex", "fnop"):
+        forms.append(_state_form(op.replace(" ", "_"), flagged, op, _STENV, pairs, 28))
+    return forms
+
+
+X87_FORMS: tuple[X87Form, ...] = tuple(_from_x87_host() + _arith_forms() + _other_forms()
+                                       + _state_forms())
