@@ -294,6 +294,7 @@ def _wrap32(value: int, loc: SourceLoc) -> int:
 # ---- MASM's implied operands ---------------------------------------------------------
 
 _ST, _ST1 = Reg(registers.st(0)), Reg(registers.st(1))
+_FPU_IMAGES = frozenset({"fnstenv", "fstenv", "fldenv", "fnsave", "fsave", "frstor"})
 _POPPING_FORM = {"fadd": "faddp", "fsub": "fsubp", "fsubr": "fsubrp", "fmul": "fmulp",
                  "fdiv": "fdivp", "fdivr": "fdivrp"}
 _ARITH_X87 = set(_POPPING_FORM) | set(_POPPING_FORM.values())
@@ -303,9 +304,10 @@ def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]
     """Make MASM's implied operands explicit, so the encoder and interpreter see them.
 
     `FADD` alone is `FADDP ST(1), ST` (and likewise FSUB, FSUBR, FMUL, FDIV, FDIVR);
-    `FADDP` alone is `FADDP ST(1), ST`; `FADD ST(i)` is `FADD ST, ST(i)`; `FXCH`, `FCOM`
-    and `FCOMP` alone mean ST(1). `IMUL r, imm` is `IMUL r, r, imm`; `RET 0` is `RET`
-    (MSVC prints `ret 0` for a plain C3). String instructions: see `string_operands`.
+    `FADDP` alone is `FADDP ST(1), ST`; `FADD ST(i)` is `FADD ST, ST(i)`; `FXCH`, `FCOM`,
+    `FCOMP`, `FUCOM` and `FUCOMP` alone mean ST(1). `IMUL r, imm` is `IMUL r, r, imm`;
+    `RET 0` is `RET` (MSVC prints `ret 0` for a plain C3). String instructions: see
+    `string_operands`.
     """
     if mnemonic in mnemonics.SIZED_BY_OPERANDS or mnemonic in mnemonics.STRING:
         return string_operands(mnemonic, ops, loc)
@@ -314,6 +316,9 @@ def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]
     if mnemonic == "bound" and len(ops) == 2 and isinstance(ops[1], Mem):
         # the operand is a pair of bounds (m32&32): a DWORD variable names the first one
         return mnemonic, [ops[0], replace(ops[1], size=0)]
+    if mnemonic in _FPU_IMAGES and len(ops) == 1 and isinstance(ops[0], Mem):
+        # a 28- or 108-byte image: whatever the variable's type, it names the first byte
+        return mnemonic, [replace(ops[0], size=0)]
     if mnemonic in ("aam", "aad") and not ops:
         return mnemonic, [Imm(10)]  # the decimal base: D4 0A, D5 0A
     if mnemonic == "bswap" and ops and isinstance(ops[0], Reg) and ops[0].reg.size == 2:
@@ -324,7 +329,7 @@ def expand_implied(mnemonic: str, ops: list, loc: SourceLoc) -> tuple[str, list]
             return _POPPING_FORM[mnemonic], [_ST1, _ST]
         if mnemonic in _ARITH_X87:
             return mnemonic, [_ST1, _ST]
-        if mnemonic in ("fxch", "fcom", "fcomp"):
+        if mnemonic in ("fxch", "fcom", "fcomp", "fucom", "fucomp"):
             return mnemonic, [_ST1]  # the encoder adds ST(0), as iced lists it
     if len(ops) == 1 and mnemonic in _POPPING_FORM and isinstance(ops[0], Reg) \
             and ops[0].reg.kind == "st":
