@@ -40,8 +40,10 @@ _IMM = {1: 3, 2: 0x1234, 4: 0x12345678}
 # The value a pointer-chasing load's cell holds so that `op reg, [reg]` leaves reg alone.
 _IDENTITY = {"add": 0, "sub": 0, "or": 0, "xor": 0, "adc": 0, "sbb": 0, "and": 0xFFFFFFFF,
              "imul": 1}
+# forms that write nothing a copy could read (flags, the x87 status, TOP): no chain
 _FLAGS_ONLY = {"cmp", "test", "bt", "nop", "fcom", "fcomp", "fcompp", "ftst", "fnop",
-               "fucom", "fucomp", "fucompp", "fxam", "fwait"}
+               "fucom", "fucomp", "fucompp", "fxam", "fwait", "fincstp", "fdecstp", "ffree",
+               "fnclex", "fclex", "ficom", "ficomp"}
 _STACK_OPS = {"push", "pop", "pusha", "pushad", "popa", "popad", "pushf", "pushfd", "popf",
               "popfd"}
 _X87_PUSHES = {"fld", "fild", "fldz", "fld1", "fldpi", "fldl2e", "fldl2t", "fldlg2", "fldln2",
@@ -147,6 +149,8 @@ def _operand(t: Token, form: Form, k: int, chain: bool, pool: tuple[str, ...],
         return str(t.value if t.value is not None else _IMM[t.size])
     if t.kind == "m":
         size = {1: "byte", 2: "word", 4: "dword", 8: "qword", 10: "tbyte", 6: "fword"}
+        if t.size > 10:  # an FPU environment or state image: no PTR size, a roomy buffer
+            return "[esi]"
         ptr = f"{size[t.size]} ptr " if t.size in size else ""
         if chase and chain:
             return f"{ptr}[{_FULL.get(pool[0], pool[0])}]"

@@ -63,8 +63,8 @@ def parse_token(text: str) -> Token:
         value = int(t[:-1], 16) if t.endswith("h") else int(t, 0)
         return Token("imm", 4 if value > 0xFFFF else 2 if value > 0xFF else 1, value=value,
                      text=t)
-    if m := re.fullmatch(r"\[?\s*m(8|16|32|64|80)?\s*(?:\+\s*(\d+))?\s*\]?", t):
-        return Token("m", _SIZES.get(m[1] or "", 0), disp=int(m[2] or 0), text=t)
+    if m := re.fullmatch(r"\[?\s*m(\d+)?\s*(?:\+\s*(\d+))?\s*\]?", t):
+        return Token("m", int(m[1] or 0) // 8, disp=int(m[2] or 0), text=t)
     if re.fullmatch(r"\[[r0-9+*a-z_ ]+\]", t):  # LEA's address shape
         return Token("addr", name=t.replace(" ", ""), text=t)
     if t == "mm":

@@ -235,10 +235,15 @@ _X87_NOTES = {
     "fnstsw": " (6 = 2 + a 4-clock wait after any FP instruction that integer instructions "
               "can fill, A00 §26.7: the model adds the wait)",
     "fstsw": " (as FNSTSW: 2 + the 4-clock wait after an FP instruction, A00 §26.7)",
+    **{m: " (a range in the table: its minimum)" for m in ("fbld", "fbstp", "fprem", "fprem1",
+                                                          "fscale", "fxtract", "fnsave", "fsave",
+                                                          "frstor", "fxam")},
+    **{m: " (no figure in the sources: FNSAVE's / FRSTOR's minimum)"
+       for m in ("fnstenv", "fstenv", "fldenv")},
 }
 _FX = frozenset({"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
-                 "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
-                 "fdivrp"})
+                 "fcompp", "fucom", "fucomp", "fucompp", "fchs", "fabs", "faddp", "fsubp",
+                 "fsubrp", "fmulp", "fdivp", "fdivrp"})
 
 
 # Zero operands finish early: FDIV 0/x 6 clocks, not overlapping the next divide; FSQRT(0)
@@ -269,6 +274,11 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
                            "divide may start in its last clock, and a zero dividend takes 6 "
                            "(P54C-M 584-587)", unit="divider", int_overlap=clocks - 1,
                            fp_overlap=2, fx=True, divide_overlap=1, early=_EARLY_FDIV)
+    if m in ("fidiv", "fidivr"):  # 22/36/42 by precision, 38 clocks overlap integer code
+        clocks = {24: 22, 53: 36, 64: 42}[precision_bits]
+        return TimingClass("NP", clocks, _X87 + " (22/36/42 by precision control)",
+                           unit="divider", int_overlap=38 * clocks // 42, fp_overlap=2,
+                           divide_overlap=1)
     if m == "fsqrt":
         return TimingClass("NP", 70, _X87 + "; the next divide may start in its last clock, and "
                            "a zero operand takes 4 (P54C-M 591-594)", unit="divider",
@@ -281,6 +291,17 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
         "fiadd": (6, 2, 2), "fisub": (6, 2, 2), "fimul": (6, 2, 2), "ftst": (1, 0, 0),
         "frndint": (9, 0, 0), "fxch": (1, 0, 0), "fninit": (12, 0, 0),
         "finit": (12, 0, 0), "fwait": (1, 0, 0),
+        "fldl2t": (5, 2, 2), "fldl2e": (5, 2, 2), "fldlg2": (5, 2, 2), "fldln2": (5, 2, 2),
+        "fisubr": (6, 2, 2), "ficom": (4, 0, 0), "ficomp": (4, 0, 0), "fucom": (1, 0, 0),
+        "fucomp": (1, 0, 0), "fucompp": (1, 0, 0), "fxam": (17, 4, 0), "fnop": (1, 0, 0),
+        "fincstp": (2, 0, 0), "fdecstp": (2, 0, 0), "ffree": (2, 0, 0),
+        "fnclex": (6, 0, 0), "fclex": (6, 0, 0),
+        # ranges in the table: the minimum (the clocks depend on the operands)
+        "fbld": (48, 0, 0), "fbstp": (148, 0, 0), "fprem": (16, 2, 2), "fprem1": (20, 2, 2),
+        "fscale": (20, 5, 0), "fxtract": (12, 0, 0), "fnsave": (124, 0, 0),
+        "fsave": (124, 0, 0), "frstor": (70, 0, 0),
+        # no figure of their own in the sources: FNSAVE's and FRSTOR's minima
+        "fnstenv": (124, 0, 0), "fstenv": (124, 0, 0), "fldenv": (70, 0, 0),
     }
     clocks, int_ov, fp_ov = fixed[m]
     note = _X87_NOTES.get(m, "")

@@ -147,7 +147,10 @@ P54C = CpuDescription(
     class_overrides=MappingProxyType({
         "rdtsc": MappingProxyType({"clocks": 12, "source": "P54C-M 555 (A00: 11)"}),
         "lahf": MappingProxyType({"clocks": 3, "source": "P54C-M 475 (A00: 2)"}),
-        "sahf": MappingProxyType({"clocks": 3, "source": "P54C-M 476 (A00: 2)"})}),
+        "sahf": MappingProxyType({"clocks": 3, "source": "P54C-M 476 (A00: 2)"}),
+        # FINCSTP/FDECSTP 1 measured where Agner's table says 2 [P54C-M 596-597]
+        "fincstp": MappingProxyType({"clocks": 1, "source": "P54C-M 597 (A00: 2)"}),
+        "fdecstp": MappingProxyType({"clocks": 1, "source": "P54C-M 596 (A00: 2)"})}),
 )
 
 CPUS: dict[str, CpuDescription] = {}

@@ -28,12 +28,9 @@ from pentsim.timing.timeline import Stall, Timeline
 # Imperfect pairing: clocks of a pair by U class x V class (0 reg-only/MOV, 1 RM, 2 RMW).
 PAIR_MATRIX = ((1, 2, 3), (2, 2, 3), (3, 4, 5))  # [A00 §10.2 rule 4]
 _MEM_CLASS = {"none": 0, "mov": 0, "rm": 1, "rmw": 2}
-_FXCH_PARTNERS = {"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
-                  "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
-                  "fdivrp"}
 _CONDITIONAL = {"jcc", "loop", "loopcc", "jecxz"}
 _UNKNOWN = object()  # not yet in the pair-decision cache
-_FDIV = frozenset({"fdiv", "fdivr", "fdivp", "fdivrp"})
+_FDIV = frozenset({"fdiv", "fdivr", "fdivp", "fdivrp", "fidiv", "fidivr"})
 _PRECISION = {0: 24, 1: 64, 2: 53, 3: 64}  # x87 PC field -> significand bits (01 reserved)
 _DECODE_DETAIL = {"I-cache miss": "code cache miss: line fetched before decode",
                   "prefix decode": "66h/67h or other prefix decode clocks",
@@ -234,8 +231,7 @@ class P55CModel:
         return None
 
     def _fp_pair_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
-        if v.instr.mnemonic == "fxch" and self.on["x87.fxch"] and \
-                u.instr.mnemonic in _FXCH_PARTNERS:
+        if v.instr.mnemonic == "fxch" and self.on["x87.fxch"] and u.tc.fx:
             return None
         return "x87 instructions pair only as FLD/FADD/FMUL/… + FXCH"
 

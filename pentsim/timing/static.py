@@ -20,9 +20,17 @@ _SEGMENT_PREFIXES = {0x26, 0x2E, 0x36, 0x3E, 0x64, 0x65}
 _OTHER_PREFIXES = {0xF0, 0xF2, 0xF3}
 _STACK_KINDS = {"push", "pop", "call", "ret", "pusha", "popa", "pushf", "popf"}
 # x87 stack effect: pushes (+1) and pops (-1) per mnemonic.
-_PUSHES = {"fld", "fild", "fldz", "fld1", "fldpi"}
+_PUSHES = {"fld", "fild", "fldz", "fld1", "fldpi", "fldl2t", "fldl2e", "fldlg2", "fldln2",
+           "fbld", "fxtract"}
 _POPS = {"fstp": 1, "fistp": 1, "fcomp": 1, "fcompp": 2, "faddp": 1, "fsubp": 1,
-         "fsubrp": 1, "fmulp": 1, "fdivp": 1, "fdivrp": 1}
+         "fsubrp": 1, "fmulp": 1, "fdivp": 1, "fdivrp": 1, "fbstp": 1, "fucomp": 1,
+         "fucompp": 2, "ficomp": 1}
+_COMPARES = {"fcom", "fcomp", "fcompp", "fucom", "fucomp", "fucompp", "ficom", "ficomp", "ftst",
+             "fxam", "fst", "fstp", "fist", "fistp", "fbstp"}
+# x87 instructions that touch no stack register's value
+_NO_FP_VALUES = {"fldcw", "fnstcw", "fstcw", "fnstsw", "fstsw", "fninit", "finit", "fwait",
+                 "fnop", "fnclex", "fclex", "ffree", "fnstenv", "fstenv", "fldenv", "fnsave",
+                 "fsave", "frstor"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,14 +111,17 @@ def _x87_stack(instr: Instr) -> tuple[int, int, tuple[int, ...], tuple[int, ...]
         return 0, pop, (0,), (sts[0],)
     if m == "fxch":
         return 0, 0, (0, sts[-1]), (0, sts[-1])
+    if m in ("fincstp", "fdecstp"):  # TOP moves; no value is read or written
+        return (1, 0, (), ()) if m == "fdecstp" else (0, 1, (), ())
+    if m in ("fprem", "fprem1", "fscale"):  # ST(0) op ST(1) -> ST(0)
+        return 0, 0, (0, 1), (0,)
     if push:
         return push, 0, tuple(sts), (0,)
-    if m in ("fcom", "fcomp", "fcompp", "ftst", "fst", "fstp", "fist", "fistp"):
-        return 0, pop, (0, *sts) if m != "fcompp" else (0, 1), ()
+    if m in _COMPARES:
+        return 0, pop, (0, *sts) if m not in ("fcompp", "fucompp") else (0, 1), ()
     if sts:  # arithmetic: ST(0), ST(i) forms; the destination is the first operand
         return 0, pop, tuple(sts), (sts[0],)
-    if FAMILY[m] == "x87" and m not in ("fldcw", "fnstcw", "fstcw", "fnstsw", "fstsw", "fninit",
-                                        "finit", "fwait"):
+    if FAMILY[m] == "x87" and m not in _NO_FP_VALUES:
         return 0, pop, (0,), (0,)
     return 0, 0, (), ()
 
