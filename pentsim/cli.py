@@ -175,7 +175,8 @@ def _report(args: argparse.Namespace) -> int:
     heading = f"{program.path}: {args.cpu.upper()} {args.model} model, " + \
         ("warm (second call)" if args.warm else "cold (first call)") + \
         (f", without {', '.join(args.no)}" if args.no else "")
-    parts = [heading]
+    parts = [heading, "the rules behind every reason, with their sources: docs/timing-rules.md "
+             "(pentsim report --list-rules)"]
     for s in summaries(timeline):
         parts += ["", summary_text(s), "", table_text(s)]
     if args.timeline:

@@ -235,9 +235,9 @@ _X87_NOTES = {
     "fnstsw": " (6 = 2 + a 4-clock wait after any FP instruction that integer instructions "
               "can fill, A00 §26.7: the model adds the wait)",
     "fstsw": " (as FNSTSW: 2 + the 4-clock wait after an FP instruction, A00 §26.7)",
-    **{m: " (a range in the table: its minimum)" for m in ("fbld", "fbstp", "fprem", "fprem1",
-                                                          "fscale", "fxtract", "fnsave", "fsave",
-                                                          "frstor", "fxam")},
+    **{m: " (a range in the table: its minimum)" for m in (
+        "fbld", "fbstp", "fprem", "fprem1", "fscale", "fxtract", "fnsave", "fsave", "frstor",
+        "fxam", "fsin", "fcos", "fsincos", "f2xm1", "fptan", "fpatan")},
     **{m: " (no figure in the sources: FNSAVE's / FRSTOR's minimum)"
        for m in ("fnstenv", "fstenv", "fldenv")},
 }
@@ -300,6 +300,9 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
         "fbld": (48, 0, 0), "fbstp": (148, 0, 0), "fprem": (16, 2, 2), "fprem1": (20, 2, 2),
         "fscale": (20, 5, 0), "fxtract": (12, 0, 0), "fnsave": (124, 0, 0),
         "fsave": (124, 0, 0), "frstor": (70, 0, 0),
+        "fsin": (65, 2, 2), "fcos": (65, 2, 2), "fsincos": (89, 2, 2), "f2xm1": (53, 2, 2),
+        "fyl2x": (103, 2, 2), "fyl2xp1": (105, 2, 2), "fptan": (120, 36, 0),
+        "fpatan": (112, 2, 2),
         # no figure of their own in the sources: FNSAVE's and FRSTOR's minima
         "fnstenv": (124, 0, 0), "fstenv": (124, 0, 0), "fldenv": (70, 0, 0),
     }
