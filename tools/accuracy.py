@@ -43,10 +43,8 @@ KNOWN = {
            "not a pairing rule (rules page, finding 9)",
     "PUSH": "PUSH imm32 + POP: the long-immediate effect of finding 9",
     "MOV r": "load + store of one location: r8 matches; r16/r32 cost a clock more than the "
-             "rules give, for a reason no source names",
-    "CMPS": "string instructions: the byte forms match in L; the T tests and the word/dword "
-            "forms cost more, as misaligned buffers would (the file does not say; finding 10)",
-    "LODS": "see CMPS", "SCAS": "see CMPS",
+             "rules give and their T tests more still, for a reason no source names (both "
+             "lines store to memory, whose path on the test machine is slow)",
     "FDIV80": "41 clocks measured at 64-bit precision (39 for x/0.5); A00, GPBB, Norton and "
               "MAME all give 39; the model keeps 39 (finding 8)",
 }

@@ -85,6 +85,9 @@ _DIVIDE = re.compile(r"^(I?DIV) (r\d+) (.*)$")
 _X87_PRECISION = re.compile(r"^(FDIV|FSQRT)(32|64|80)\s*(.*)$")
 _PREFIX_NOP = re.compile(r"^(?:(\d+)x )?0x66 NOP$")
 _POPS = {"pop", "popa", "popad", "popf", "popfd"}
+# Single string reads and POPA/POPAD without PUSHA: each copy reads memory the one before
+# did not, and the measured excess is the board's L2 fill time (timing-rules.md finding 10).
+_STREAMS = re.compile(r"^(LODS|SCAS|CMPS)[BWD]$|^POPAD?$")
 _TRIG = re.compile(r"^(FSIN|FCOS)80 \(([^)]*)\)\s*(\+ FADD)?$")
 
 
@@ -97,6 +100,10 @@ def benchmark(name: str) -> tuple[Bench | None, str]:
     parts = [p.strip() for p in re.split(r"\s*\+\s*(?![^\[]*\])|,\s*(?=FXCH)", n) if p.strip()]
     if _STORE.match(n) and len(parts) == 1:
         return None, "excluded: a store to memory (~7.6 clocks there: the board's write path)"
+    if _STREAMS.match(n):
+        return None, "excluded: streams through more memory than L1 holds (the excess over " \
+                     "the table is about one 27-clock L2 line fill per 32 bytes read: the " \
+                     "board's L2; docs/timing-rules.md finding 10)"
     if m := _PREFIX_NOP.match(n):
         return Bench((parse_form("NOP"),), Setup(prefixes66=int(m[1] or 1)),
                      latency=False), ""

@@ -80,7 +80,7 @@ def test_reads_the_measured_p54c_file():
 @pytest.mark.parametrize("name, reason", [
     ("MOV [m32], r32", "store to memory"), ("PUSH r32", "store to memory"),
     ("LOCK ADD [m8], r8", "LOCKed"), ("XCHG r32, [m32]", "LOCKed"),
-    ("IDIV r8 12/ 7b ax upd", "does not name"),
+    ("IDIV r8 12/ 7b ax upd", "does not name"), ("LODSD", "L2"), ("POPAD", "L2"),
 ])
 def test_board_effects_are_excluded_with_their_reason(name: str, reason: str):
     bench, why = instlat.benchmark(name)
