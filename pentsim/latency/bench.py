@@ -15,6 +15,7 @@ cost per unit, so the harness, the CLDs and the start-up cancel.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field, replace
 
 from pentsim.isa.mnemonics import STRING
@@ -157,10 +158,9 @@ def _operand(t: Token, form: Form, k: int, chain: bool, pool: tuple[str, ...],
         step = max(4, t.size if t.size in (8, 10) else 4)
         disp = t.disp + step * (k % 6)
         return f"{ptr}[esi+{disp}]" if disp else f"{ptr}[esi]"
-    if t.kind == "addr":  # LEA's shape: r is the copy's register
+    if t.kind == "addr":  # LEA's shape `[r+r*8+disp8]`: r is the copy's 32-bit register
         reg = _FULL.get(pool[k % len(pool)], pool[k % len(pool)])
-        return t.name.replace("r32", "r").replace("r16", "r").replace("r", reg) \
-            .replace("disp8", "8").replace(f"{reg}{reg[1:]}", reg)
+        return re.sub(r"\br(32|16)?\b", reg, t.name.replace("disp8", "8"))
     if t.kind == "mm":
         return MM_POOL[k % len(MM_POOL)]
     if t.kind == "st":

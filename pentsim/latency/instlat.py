@@ -12,9 +12,10 @@ compared line on a model and `report()` prints model against measured with the s
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from pentsim.latency.bench import Bench, Result, Setup, bench_for, measure
@@ -132,15 +133,10 @@ def benchmark(name: str) -> tuple[Bench | None, str]:
 
 def _plain(text: str, setup: Setup | None = None) -> tuple[Bench | None, str]:
     try:
-        form = parse_form(_fill(text))
+        form = parse_form(text)
     except PentsimError as e:
         return None, f"not supported: {e.message}"
     return bench_for(form, setup or Setup()), ""
-
-
-def _fill(text: str) -> str:
-    """Operand-less spellings the file uses: x87 forms without operands take ST(0)."""
-    return text
 
 
 def _pair(parts: list[str]) -> tuple[Bench | None, str]:
@@ -198,8 +194,6 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
 
 
 def _angle(text: str) -> float:
-    import math
-
     t = text.replace("...", "").strip()
     if "Pi" in t:
         k, _, d = t.partition("Pi")
@@ -239,8 +233,6 @@ def compare(lines: Iterable[Measured], options: Options) -> list[Line]:
 
 def _as_measured(bench: Bench, m: Measured) -> Bench:
     """Measure only what the file measured (no L where it has none)."""
-    from dataclasses import replace
-
     return replace(bench, latency=bench.latency and m.latency is not None,
                    throughput=m.throughput is not None)
 
