@@ -86,6 +86,7 @@ class P55CModel:
         self.on = {name: self.opt.on(name) for name in RULES}  # looked up per step
         self.decode_costs = [self._decode_cost(s) for s in self.info]
         self.cost = [self._clocks(s) for s in self.info]  # clocks of each, issued alone
+        self.rep_two_streams = {s.instr.index for s in self.info if s.tc.accesses == 2}
         # (address, first and last 32-byte code line, length) of each, for the fetch
         self.fetch = [(s.instr.address, s.instr.address >> 5,
                        (s.instr.address + s.length - 1) >> 5, s.length) for s in self.info]
@@ -397,7 +398,8 @@ class P55CModel:
                                            f"read at {address:#x}"))
         if extras is not None:
             start += self._combined_extra(extras, stalls)
-        if len(members) == 1 and on["imperfect.bank"]:
+        if len(members) == 1 and steps[members[0]][0] in self.rep_two_streams and \
+                on["imperfect.bank"]:
             s = self.info[steps[members[0]][0]]
             if s.tc.accesses == 2:  # REP MOVS / REP CMPS
                 conflicts = _string_bank_conflicts(s.instr.mnemonic, steps[members[0]][1])
