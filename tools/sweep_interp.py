@@ -1,10 +1,12 @@
 """Sweep every instruction form through pentsim's interpreter against the host CPU.
 
-    python -m tools.sweep_interp [--cases N] [--seed S] [--family mmx|int|x87 ...]
+    python -m tools.sweep_interp [--cases N] [--seed S] [--family mmx|int|int32|string|x87 ...]
 
-These are the comparisons that tests/oracle/test_interp_{mmx,int,x87}.py run in CI, with N
-cases per form (default 100,000) instead of 2,000: for MMX, the values loop and the
-aliasing check; for integers, one call per case; for x87, one loop with FLDCW per case.
+These are the comparisons that tests/oracle/test_interp_{mmx,int,int32,string,x87}.py run
+in CI, with N cases per form (default 100,000) instead of 1,500 or 2,000: for MMX, the
+values loop and the aliasing check; for integers, one call per case (in 64-bit code, and
+in 32-bit code for the forms 64-bit mode lacks and the string instructions); for x87, one
+loop with FLDCW per case.
 The sweep prints a line per form, the first mismatches of any form that has some, and a
 total, and exits with status 1 if any case differs. Run it from the repository root as a
 module, because it imports the harness from tests/oracle/.
@@ -17,6 +19,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 
+from tests.oracle import int32_forms, string_forms
 from tests.oracle import interp_harness as interp
 from tests.oracle.jit import IS_X86_64, SKIP_REASON
 from tests.oracle.mmx_host import FORMS as MMX_FORMS
@@ -36,12 +39,22 @@ def _int(cases: int, seed: int) -> Iterator[Check]:
         yield "int", lambda form=form: interp.int_compare(form, form.inputs(cases, seed))
 
 
+def _int32(cases: int, seed: int) -> Iterator[Check]:
+    for form in int32_forms.FORMS:
+        yield "int32", lambda form=form: int32_forms.check(form, cases, seed)
+
+
+def _string(cases: int, seed: int) -> Iterator[Check]:
+    for op, suffix, prefix in string_forms.FORMS:
+        yield "string", lambda f=(op, suffix, prefix): string_forms.check(*f, cases, seed)
+
+
 def _x87(cases: int, seed: int) -> Iterator[Check]:
     for form in interp.X87_FORMS:
         yield form.name, lambda form=form: interp.x87_compare(form, cases, seed)
 
 
-FAMILIES = {"mmx": _mmx, "int": _int, "x87": _x87}
+FAMILIES = {"mmx": _mmx, "int": _int, "int32": _int32, "string": _string, "x87": _x87}
 
 
 def sweep(cases: int, seed: int, families: list[str]) -> int:
