@@ -89,7 +89,7 @@ _POPS = {"pop", "popa", "popad", "popf", "popfd"}
 # Single string reads and POPA/POPAD without PUSHA: each copy reads memory the one before
 # did not, and the measured excess is the board's L2 fill time (timing-rules.md finding 10).
 _STREAMS = re.compile(r"^(LODS|SCAS|CMPS)[BWD]$|^POPAD?$")
-_TRIG = re.compile(r"^(FSIN|FCOS)80 \(([^)]*)\)\s*(\+ FADD)?$")
+_TRIG = re.compile(r"^(FSIN|FCOS)80 \(([^)]*)\)\s*(\+\s*FADD)?$")
 
 
 def benchmark(name: str) -> tuple[Bench | None, str]:
@@ -189,8 +189,10 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
     except PentsimError as e:
         return None, f"not supported: {e.message}"
     value = _angle(argument)
-    unit = (form, parse_form("FADD st, st(1)")) if fadd else (form,)
-    return Bench(unit, Setup(st_values=(value,) + (0.0,) * 7)), ""
+    # "+ FADD": an FADD into ST(1) after each, which the next FSIN does not wait for (FSIN of
+    # 0.0 measures 16 alone and 17 with it)
+    unit = (form, parse_form("FADD st(i), st")) if fadd else (form,)
+    return Bench(unit, Setup(st_values=(value,) * 8)), ""
 
 
 def _angle(text: str) -> float:

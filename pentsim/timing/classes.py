@@ -254,6 +254,14 @@ _EARLY_FSQRT = TimingClass("NP", 4, "P54C-M 594 (FSQRT80 0.0: L 4, T 3)", unit="
                            int_overlap=3, fp_overlap=2, divide_overlap=1)
 
 
+# FSIN of zero 16 clocks (P54C-M 600), FCOS of zero 18 (613: 19 with the FADD after it, one
+# clock more, as FSIN's 16 and 17 in lines 600-601 show).
+_EARLY_FSIN = TimingClass("NP", 16, "P54C-M 600 (FSIN80 0.0: L 16)", int_overlap=2,
+                          fp_overlap=2)
+_EARLY_FCOS = TimingClass("NP", 18, "P54C-M 613 (FCOS80 0.0 + FADD: L 19)", int_overlap=2,
+                          fp_overlap=2)
+
+
 def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
     m, k = instr.mnemonic, _kinds(instr)
     mem = k[0] == "m" if k else False
@@ -274,6 +282,10 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
                            "divide may start in its last clock, and a zero dividend takes 6 "
                            "(P54C-M 584-587)", unit="divider", int_overlap=clocks - 1,
                            fp_overlap=2, fx=True, divide_overlap=1, early=_EARLY_FDIV)
+    if m in ("fsin", "fcos"):  # 65-100 [A00 §28.2]; a zero argument: 16 / 18 [P54C-M]
+        return TimingClass("NP", 65, _X87 + " (65-100: the minimum); a zero argument "
+                           "finishes early (P54C-M 600, 613)", int_overlap=2, fp_overlap=2,
+                           early=_EARLY_FSIN if m == "fsin" else _EARLY_FCOS)
     if m in ("fidiv", "fidivr"):  # 22/36/42 by precision, 38 clocks overlap integer code
         clocks = {24: 22, 53: 36, 64: 42}[precision_bits]
         return TimingClass("NP", clocks, _X87 + " (22/36/42 by precision control)",
@@ -300,7 +312,7 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
         "fbld": (48, 0, 0), "fbstp": (148, 0, 0), "fprem": (16, 2, 2), "fprem1": (20, 2, 2),
         "fscale": (20, 5, 0), "fxtract": (12, 0, 0), "fnsave": (124, 0, 0),
         "fsave": (124, 0, 0), "frstor": (70, 0, 0),
-        "fsin": (65, 2, 2), "fcos": (65, 2, 2), "fsincos": (89, 2, 2), "f2xm1": (53, 2, 2),
+        "fsincos": (89, 2, 2), "f2xm1": (53, 2, 2),
         "fyl2x": (103, 2, 2), "fyl2xp1": (105, 2, 2), "fptan": (120, 36, 0),
         "fpatan": (112, 2, 2),
         # no figure of their own in the sources: FNSAVE's and FRSTOR's minima

@@ -3,7 +3,8 @@
 Most clock counts are fixed per form, but the P54C measurements show x87 division and
 square root finishing early when the dividend or the radicand is zero (FDIV 6 clocks,
 FSQRT 4: docs/timing-rules.md#x87.latency, P54C-M lines 587 and 594), BSF/BSR take about
-11 + 2 clocks per bit scanned (A97), and CPUID's clocks follow its leaf. A timed run passes
+11 + 2 clocks per bit scanned (A97), FSIN/FCOS of zero take 16/18 (P54C-M 600, 613), and
+CPUID's clocks follow its leaf. A timed run passes
 `probes(program)` to the Machine, which records what each probe returns in `Trace.notes`
 for that step; the model reads the note (ZERO: the operand is zero). A Trace made without
 probes times these instructions by the table, which is the usual case of non-zero data.
@@ -41,7 +42,7 @@ def _probe(instr: Instr) -> Probe | None:
         return _bits_scanned(instr.operands[1], reverse=m == "bsr")
     if m == "cpuid":
         return lambda state, memory: state.gpr[0]
-    if m == "fsqrt":
+    if m in ("fsqrt", "fsin", "fcos"):
         return _st_is_zero(0)
     if m not in _DIVIDES and m not in _REVERSED:
         return None

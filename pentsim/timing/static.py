@@ -111,6 +111,10 @@ def _x87_stack(instr: Instr) -> tuple[int, int, tuple[int, ...], tuple[int, ...]
         return 0, pop, (0,), (sts[0],)
     if m == "fxch":
         return 0, 0, (0, sts[-1]), (0, sts[-1])
+    if m in ("fsincos", "fptan"):  # ST(0) -> two results, one pushed
+        return 1, 0, (0,), (0, 1)
+    if m in ("fpatan", "fyl2x", "fyl2xp1"):  # ST(1) op ST(0) -> ST(1), then a pop
+        return 0, 1, (0, 1), (1,)
     if m in ("fincstp", "fdecstp"):  # TOP moves; no value is read or written
         return (1, 0, (), ()) if m == "fdecstp" else (0, 1, (), ())
     if m in ("fprem", "fprem1", "fscale"):  # ST(0) op ST(1) -> ST(0)
