@@ -45,6 +45,10 @@ KNOWN = {
     "MOV r": "load + store of one location: r8 matches; r16/r32 cost a clock more than the "
              "rules give and their T tests more still, for a reason no source names (both "
              "lines store to memory, whose path on the test machine is slow)",
+    "FSIN": "65-100 clocks by Agner, who gives no rule for which: the model takes 65 (16 for "
+            "a zero argument, measured); the measurements grow with the reduced argument (66 "
+            "below pi/16, 83-99 from pi/8 to 1.0, 74-80 at multiples of pi/2)",
+    "FCOS": "as FSIN (FCOS of zero: 18, measured)",
     "FDIV80": "41 clocks measured at 64-bit precision (39 for x/0.5); A00, GPBB, Norton and "
               "MAME all give 39; the model keeps 39 (finding 8)",
 }
