@@ -1375,13 +1375,14 @@ def _build_fxch(instr: Instr, row: Spec, ctx: Context) -> Op:
 
 
 def _build_funary(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """ST(0) = fn(ST(0)); the status bits the op defines (C1, or C1 and C2) are replaced."""
     fpu, nxt, fn, st = _Fpu(instr, ctx), _next(instr), row.fn, ctx.state
-    with_cw = row.kind == "funary_cw"
+    with_cw, keep = row.kind == "funary_cw", ~row.extra.get("cc", _C1)
 
     def funary() -> int:
         fpu.check_mmx()
         value, flags = fn(fpu.get(0), st.cw) if with_cw else fn(fpu.get(0))
-        fpu.flags(flags)
+        st.sw = (st.sw & keep) | flags
         fpu.put(0, value)
         return nxt
     return funary
@@ -1399,10 +1400,15 @@ def _build_ftst(instr: Instr, row: Spec, ctx: Context) -> Op:
 
 
 def _build_fcom(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FCOM, FUCOM and FICOM in all forms (and popping): compare ST(0) with ST(i), an
+    m32/m64 real or (FICOM) an m16/m32 integer, which is exact and never a denormal."""
     fpu, nxt, st, pops = _Fpu(instr, ctx), _next(instr), ctx.state, row.extra["pops"]
     ops = instr.operands
-    get = _source_reader(ops[-1], fpu, ctx) if ops else (lambda: (fpu.get(1), False))
-
+    if row.kind == "ficom":
+        integer = _int_reader(ops[0], ctx)
+        get = lambda: (integer(), False)  # noqa: E731 - a closure, as the other readers
+    else:
+        get = _source_reader(ops[-1], fpu, ctx) if ops else (lambda: (fpu.get(1), False))
     compare = row.fn
 
     def fcom() -> int:
@@ -1466,21 +1472,6 @@ def _build_fiarith(instr: Instr, row: Spec, ctx: Context) -> Op:
     return fiarith
 
 
-def _build_ficom(instr: Instr, row: Spec, ctx: Context) -> Op:
-    """FICOM, FICOMP: compare ST(0) with an m16/m32 integer (exact, so never a NaN)."""
-    fpu, nxt, st, pops = _Fpu(instr, ctx), _next(instr), ctx.state, row.extra["pops"]
-    get, compare = _int_reader(instr.operands[0], ctx), row.fn
-
-    def ficom() -> int:
-        fpu.check_mmx()
-        cc, flags = compare(fpu.get(0), get())
-        st.sw = (st.sw & ~_CC) | cc | flags
-        for _ in range(pops):
-            fpu.pop()
-        return nxt
-    return ficom
-
-
 def _build_fxam(instr: Instr, row: Spec, ctx: Context) -> Op:
     """FXAM: ST(0)'s class in C3 C2 C0 and its sign in C1; an empty register is 101."""
     fpu, nxt, st, examine = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
@@ -1511,6 +1502,20 @@ def _build_fbinary(instr: Instr, row: Spec, ctx: Context) -> Op:
         fpu.put(0, value)
         return nxt
     return fbinary
+
+
+def _build_fbinary_pop(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FPATAN, FYL2X, FYL2XP1: ST(1) = fn(ST(0), ST(1)), then pop."""
+    fpu, nxt, st, fn = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+
+    def fbinary_pop() -> int:
+        fpu.check_mmx()
+        value, flags = fn(fpu.get(0), fpu.get(1), st.cw)
+        fpu.flags(flags)
+        fpu.put(1, value)
+        fpu.pop()
+        return nxt
+    return fbinary_pop
 
 
 def _build_fpush(instr: Instr, row: Spec, ctx: Context) -> Op:
@@ -1677,8 +1682,9 @@ BUILDERS: dict[str, Callable[[Instr, Spec, Context], Op]] = {
     "fconst": _build_fconst, "fxch": _build_fxch, "funary": _build_funary,
     "funary_cw": _build_funary, "ftst": _build_ftst, "fcom": _build_fcom,
     "farith": _build_farith, "fiarith": _build_fiarith, "finit": _build_finit,
-    "ficom": _build_ficom, "fxam": _build_fxam, "fbinary": _build_fbinary,
+    "ficom": _build_fcom, "fxam": _build_fxam, "fbinary": _build_fbinary,
     "fpush": _build_fpush, "fbld": _build_fbld, "fbstp": _build_fbstp,
+    "fbinary_pop": _build_fbinary_pop,
     "ffree": _build_ffree, "fstack": _build_fstack, "fclex": _build_fclex,
     "fstenv": _build_fstenv, "fldenv": _build_fldenv,
 }

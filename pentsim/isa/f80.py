@@ -21,12 +21,48 @@ Scope, on purpose:
   accepted, as the Pentium does: denormal operands (DE) worth sig * 2**-16445.
 - PC = 01 is reserved; it is treated as 64-bit precision (so does the host CPU).
 - C1 is returned set when a rounded result's magnitude was rounded up, which is how the CPU
-  reports it; C0, C2 and C3 only by the compares, the one place they are defined.
+  reports it; C0, C2 and C3 by the compares, FXAM, FPREM/FPREM1 (the quotient bits and
+  "incomplete") and the out-of-range trigonometric operands (C2), where they are defined.
 
 Where Intel's text leaves a choice, the behaviour is the one the host-CPU oracle shows
 (tests/oracle/test_x87_oracle.py): tininess is judged after rounding; on a tie between two
-NaN significands the positive NaN wins; IE (sqrt of a negative) and ZE hide DE; FST and FIST
-raise no DE; FLDPI raises nothing, not even PE.
+NaN significands the positive NaN wins; IE (sqrt of a negative) and ZE hide DE; FST, FIST
+and FBSTP raise no DE; the constants raise nothing, not even PE; FPREM's partial reduction
+(exponents 64 or more apart) goes down by 32 * (D // 32 - 1) exponents at a time; FBLD
+weighs a nibble above 9 as its value.
+
+The transcendentals (FSIN, FCOS, FSINCOS, FPTAN, FPATAN, F2XM1, FYL2X, FYL2XP1) are
+microcode on every x87, and Intel and AMD differ in their last bits, so no host CPU is an
+oracle for them. pentsim defines each as its exact mathematical value rounded once to 64
+bits under RC (the CPU applies RC to them and ignores PC), with the flags that rounding
+gives (PE, UE, OE, C1; FSINCOS's C1 is the sine's). `pentsim/isa/elementary.py` computes
+the values with Python integers to a proven error bound, and `_correctly_rounded` raises the
+precision until the rounding is certain, so the result is deterministic and never differs
+from the correctly rounded one; tests/isa/test_f80_transcendental.py checks that against
+an independent 60-digit decimal computation. Domains are the P5's: FSIN, FCOS, FSINCOS and
+FPTAN set C2 and leave |x| >= 2**63 as it is; FPTAN pushes 1.0; F2XM1 takes -1..+1 (outside
+it, where Intel leaves the result undefined, pentsim leaves the operand and raises PE, as
+the host does); FYL2XP1, documented for |x| < 1 - sqrt(2)/2, is computed for every x > -1
+(as the host does), x = -1 is log2(0) and x < -1 invalid. Special operands (zeros,
+infinities, NaNs, unsupported encodings, denormals) behave exactly as on the host
+(tests/oracle/test_x87_transcendental.py).
+
+Measured against the host (an AMD EPYC; `python -m tools.sweep_x87`, 100,000 operands per
+form, every RC in turn): the share of results bit-equal to pentsim's, and the largest
+difference. On plain random operands (|x| from 2**-20 to 4 for the trigonometric forms,
+exponents within +-60 for the others, |x| < 1/4 for FYL2XP1): FSIN 98.7 % (at most 76 ulps
+apart), FCOS 98.8 % (2,440 ulps, where cos x is near 0), FSINCOS 98.8 % of both results (152
+ulps), FPTAN 95.5 % (17,900 ulps, near the poles), F2XM1 97.4 %, FPATAN 98.3 %, FYL2X
+97.9 %, FYL2XP1 97.0 % (these four never more than 1 ulp apart); with the status flags
+compared too, 0.2 to 1 point fewer. On the sweep's edge-seeking operands (arguments near
+multiples of pi/2 and up to 2**63) the trigonometric forms agree on only 22 to 31 % of
+results and differ by up to 6e22 ulps: the host reduces the argument with a 66-bit pi, as
+Intel documents for its own x87 (FSIN of FLDPI's value gives exactly -2**-64, that value
+minus the 66-bit pi, where the exact sine is -5.0166e-20), so its error grows with |x| and
+near multiples of pi/2; the other four stay within one ulp there too (97.4 to 98.6 %
+equal). The host also raises PE on some exact results (F2XM1 of +-1, FYL2X of a power of
+two), rounds FPTAN of a denormal as if tan x were below x, and returns a number for FYL2XP1
+of x < -1; pentsim does not.
 """
 
 from __future__ import annotations
@@ -783,6 +819,26 @@ def _unary_special(a: int, x: _Operand) -> tuple[int, int] | None:
     return _special(a, x, a, x)
 
 
+# Below 2**-40, sin x and atan x lie within x**2/3 < 2**-80 (relative) below x, tan x as
+# close above it, cos x below 1. x and 1 are representable and the nearest other rounding
+# boundaries (neighbours, midpoints) are 2**-65 away or more, so each of these rounds as a
+# value just beside x (or 1) does: no need to resolve 2 * 16445 bits for a denormal x.
+_TINY = -40
+
+
+def _beside(sign: int, sig: int, exp: int, toward: int, cw: int) -> _Rounded:
+    """The rounding of a value just above (toward = 1) or below (-1) sig * 2**exp."""
+    return _round(sign, (sig << 80) + toward, exp - 80, _EXT, _rc(cw))
+
+
+def _sine_cosine(x: _Operand, which: int, cw: int) -> _Rounded:
+    """sin x (which = 0) or cos x (1), correctly rounded, for 0 < |x| < 2**63."""
+    if _top_exponent(x) < _TINY:
+        return _beside(x.sign, x.sig, x.exp, -1, cw) if which == 0 else _beside(0, 1, 0, -1, cw)
+    return _correctly_rounded(x.sign if which == 0 else 0,
+                              lambda bits: elementary.sin_cos(x.sig, x.exp, bits)[which], cw)
+
+
 def _trig(a: int, cw: int, which: int) -> tuple[int, int]:
     x = _decode(a)
     special = _unary_special(a, x)
@@ -792,8 +848,7 @@ def _trig(a: int, cw: int, which: int) -> tuple[int, int]:
         return (ONE, 0) if which else (a, 0)
     if _top_exponent(x) >= _TRIG_LIMIT:
         return a, C2
-    r = _correctly_rounded(x.sign if which == 0 else 0,
-                           lambda bits: elementary.sin_cos(x.sig, x.exp, bits)[which], cw)
+    r = _sine_cosine(x, which, cw)
     return _pack80(r), _denormal(x) | r.flags
 
 
@@ -807,9 +862,10 @@ def cos(a: int, cw: int) -> tuple[int, int]:
     return _trig(a, cw, 1)
 
 
-def sincos(a: int, cw: int) -> tuple[int, int | None, int]:
-    """FSINCOS: (sin, cos, flags): sin replaces ST(0) and cos is pushed, or (a, None, C2)
-    for |a| >= 2**63. C1 is the one of the sine's rounding, as on the host."""
+def _pushing_trig(a: int) -> tuple[int, int | None, int] | _Operand:
+    """What FSINCOS and FPTAN give without computing anything, or the decoded operand: a
+    NaN or invalid result twice, (0, 1.0) for a zero (sin 0 and tan 0 keep its sign), and
+    (a, None, C2) out of range (nothing pushed)."""
     x = _decode(a)
     special = _unary_special(a, x)
     if special:
@@ -818,8 +874,16 @@ def sincos(a: int, cw: int) -> tuple[int, int | None, int]:
         return a, ONE, 0
     if _top_exponent(x) >= _TRIG_LIMIT:
         return a, None, C2
-    s = _correctly_rounded(x.sign, lambda bits: elementary.sin_cos(x.sig, x.exp, bits)[0], cw)
-    c = _correctly_rounded(0, lambda bits: elementary.sin_cos(x.sig, x.exp, bits)[1], cw)
+    return x
+
+
+def sincos(a: int, cw: int) -> tuple[int, int | None, int]:
+    """FSINCOS: (sin, cos, flags): sin replaces ST(0) and cos is pushed, or (a, None, C2)
+    for |a| >= 2**63. C1 is the one of the sine's rounding, as on the host."""
+    x = _pushing_trig(a)
+    if not isinstance(x, _Operand):
+        return x
+    s, c = _sine_cosine(x, 0, cw), _sine_cosine(x, 1, cw)
     flags = _denormal(x) | s.flags | (c.flags & ~C1)
     return _pack80(s), _pack80(c), flags
 
@@ -827,15 +891,13 @@ def sincos(a: int, cw: int) -> tuple[int, int | None, int]:
 def ptan(a: int, cw: int) -> tuple[int, int | None, int]:
     """FPTAN: (tan a, 1.0, flags): tan replaces ST(0) and 1.0 is pushed, or (a, None, C2)
     for |a| >= 2**63. A NaN or an invalid operand gives the NaN twice."""
-    x = _decode(a)
-    special = _unary_special(a, x)
-    if special:
-        return special[0], special[0], special[1]
-    if x.kind is _Kind.ZERO:
-        return a, ONE, 0
-    if _top_exponent(x) >= _TRIG_LIMIT:
-        return a, None, C2
-    r = _correctly_rounded(x.sign, lambda bits: elementary.tan(x.sig, x.exp, bits), cw)
+    x = _pushing_trig(a)
+    if not isinstance(x, _Operand):
+        return x
+    if _top_exponent(x) < _TINY:
+        r = _beside(x.sign, x.sig, x.exp, 1, cw)
+    else:
+        r = _correctly_rounded(x.sign, lambda bits: elementary.tan(x.sig, x.exp, bits), cw)
     return _pack80(r), ONE, _denormal(x) | r.flags
 
 
@@ -864,7 +926,7 @@ def f2xm1(a: int, cw: int) -> tuple[int, int]:
     return _pack80(r), flags | r.flags
 
 
-def patan(y: int, x: int, cw: int) -> tuple[int, int]:
+def patan(x: int, y: int, cw: int) -> tuple[int, int]:
     """FPATAN: the angle of the point (x, y) = (ST(0), ST(1)), atan2(y, x) in -pi..pi,
     which replaces ST(1) before the pop. Zeros and infinities follow IEEE atan2 (the
     angles pi/4, pi/2, 3pi/4 and pi are rounded like any other result)."""
@@ -882,8 +944,13 @@ def patan(y: int, x: int, cw: int) -> tuple[int, int]:
         if quarters == 0:
             return py.sign << 79, flags
         return _angle(py.sign, quarters, cw, flags)
-    r = _correctly_rounded(py.sign, lambda bits: (0, elementary.atan2(
-        py.sig, py.exp, bool(px.sign), px.sig, px.exp, bits)), cw)
+    x_power_of_two = px.sig & (px.sig - 1) == 0
+    if not px.sign and x_power_of_two and _top_exponent(py) - _top_exponent(px) < _TINY:
+        # y / x is y itself, scaled: atan(y / x) lies just below it (see _TINY)
+        r = _beside(py.sign, py.sig, py.exp - (px.exp + px.sig.bit_length() - 1), -1, cw)
+    else:
+        r = _correctly_rounded(py.sign, lambda bits: (0, elementary.atan2(
+            py.sig, py.exp, bool(px.sign), px.sig, px.exp, bits)), cw)
     return _pack80(r), flags | r.flags
 
 
@@ -964,10 +1031,11 @@ class _Log(NamedTuple):
 
 def _log2_of(m: int, e: int) -> _Log:
     """log2(m * 2**e) for m * 2**e > 0: exact when that is a power of two."""
+    top = e + m.bit_length() - 1
     if m & (m - 1) == 0:
-        k = e + m.bit_length() - 1
-        return _Log("zero") if k == 0 else _Log("exact", int(k < 0), abs(k))
-    return _Log("approx", approx=lambda bits: elementary.log2(m, e, bits))
+        return _Log("zero") if top == 0 else _Log("exact", int(top < 0), abs(top))
+    # below 1 the logarithm is negative: the sign a zero or infinite y needs up front
+    return _Log("approx", int(top < 0), approx=lambda bits: elementary.log2(m, e, bits))
 
 
 def _times_log(y: _Operand, log: _Log, cw: int, flags: int) -> tuple[int, int]:

@@ -54,7 +54,8 @@ X87 = (
     "fabs", "fsqrt", "fcom", "fcomp", "fcompp", "fucom", "fucomp", "fucompp", "ficom",
     "ficomp", "ftst", "fxam", "frndint", "fprem", "fprem1", "fscale", "fxtract", "fninit",
     "finit", "fwait", "ffree", "fincstp", "fdecstp", "fnop", "fnclex", "fclex", "fnstenv",
-    "fstenv", "fldenv", "fnsave", "fsave", "frstor",
+    "fstenv", "fldenv", "fnsave", "fsave", "frstor", "fsin", "fcos", "fsincos", "fptan",
+    "fpatan", "f2xm1", "fyl2x", "fyl2xp1",
 )
 
 ALIASES = {

@@ -240,6 +240,14 @@ def _x87_rows() -> list[Spec]:
         Spec("fscale", "fbinary", f80.scale, dst="none", extra={"cw": True, "cc": f80.C1}),
         # ST(0) = the first value, then the second (if any) is pushed
         Spec("fxtract", "fpush", f80.extract, dst="none", extra={"cw": False}),
+        Spec("fptan", "fpush", f80.ptan, dst="none", extra={"cw": True}),
+        Spec("fsincos", "fpush", f80.sincos, dst="none", extra={"cw": True}),
+        # ST(0) = fn(ST(0)): C2 says "out of range" (FSIN, FCOS), so it is defined too
+        *(Spec(m, "funary_cw", fn, dst="none", extra={"cc": f80.C1 | f80.C2})
+          for m, fn in (("fsin", f80.sin), ("fcos", f80.cos), ("f2xm1", f80.f2xm1))),
+        # ST(1) = fn(ST(0), ST(1)), then pop
+        *(Spec(m, "fbinary_pop", fn, dst="none")
+          for m, fn in (("fpatan", f80.patan), ("fyl2x", f80.yl2x), ("fyl2xp1", f80.yl2xp1))),
         Spec("fninit", "finit", dst="none"), Spec("finit", "finit", dst="none"),
         Spec("fwait", "nop", dst="none"), Spec("fnop", "nop", dst="none"),
         Spec("ffree", "ffree", dst="none"),

@@ -49,6 +49,7 @@ from pentsim.exec.machine import STACK_SIZE, STACK_TOP
 from pentsim.exec.state import TAG_EMPTY, TAG_VALID, tag_of
 from pentsim.isa import f80
 from pentsim.masm import assemble_text
+from tests.isa import transcendental_forms
 from tests.oracle import int_host, mmx_host, x87_host
 from tests.oracle.jit import HostFunction
 from tests.oracle.x87_host import Snippet
@@ -518,6 +519,9 @@ class X87Form:
     results: tuple[tuple[int, int], ...] = ()
     image_bytes: int = 0  # a third input, at IMAGE_IN (FLDENV's and FRSTOR's images)
     stride: int = x87_host.STRIDE
+    # For the transcendentals: (*operands, cw) -> (results, flags) from f80, which replace
+    # the host's results and its MODEL_SW bits (see x87_compare)
+    model: Callable[..., tuple[list[int | None], int]] | None = None
 
     @property
     def text(self) -> str:
@@ -545,8 +549,17 @@ class X87Form:
         return records, given
 
 
+MODEL_SW = x87_host.ARITH_FLAGS | f80.C2
+
+
 def x87_compare(form: X87Form, n: int, seed: int) -> Comparison:
-    """`form` over n records: pentsim's loop against the host's, on the same bytes."""
+    """`form` over n records: pentsim's loop against the host's, on the same bytes.
+
+    With a `model` (the transcendentals, whose last bits the host's microcode rounds its
+    own way), the expected results and the MODEL_SW status bits come from f80, which
+    tests/isa/test_f80_transcendental.py checks against an independent computation; the
+    rest (TOP, SF, ES, B, the stack after the stores) still comes from the host.
+    """
     records, given = form.records(n, seed)
     host = x87_host_function(form.snippet, form.stride)(records.copy())
     pentsim = run_loop(x87_pentsim_body(form.snippet), records)
@@ -558,9 +571,33 @@ def x87_compare(form: X87Form, n: int, seed: int) -> Comparison:
         out["fsw after stores"] = done[:, SW_AFTER : SW_AFTER + 2].copy().view("<u2")[:, 0]
         return out
 
+    expected = columns(host)
+    if form.model is not None:
+        _apply_model(form, given, expected)
     inputs = {k: np.array(v, dtype=object) for k, v in given.items()}
     masks = {"fsw": np.uint16(form.flags), "fsw after stores": np.uint16(AFTER_SW)}
-    return compare(form.text, inputs, columns(pentsim), columns(host), masks)
+    return compare(form.text, inputs, columns(pentsim), expected, masks)
+
+
+def _apply_model(form: X87Form, given: dict[str, list[int]], expected: dict) -> None:
+    """Put f80's results and status bits into the expected columns, case by case."""
+    names = [f"[{offset}]" for offset, _ in form.fields()]
+    operands = [given[k] for k in ("a", "b") if k in given]
+    fsw = expected["fsw"].astype(np.int64)
+    after = expected["fsw after stores"].astype(np.int64)
+    for i, cw in enumerate(given["cw"]):
+        args = [column[i] for column in operands]
+        results, flags = form.model(*args, cw)
+        if results[0] is None:  # nothing pushed: ST(0) is the operand, ST(1) stays empty
+            results = [args[0], f80.INDEFINITE]
+        for name, value in zip(names, results, strict=True):
+            expected[name][i] = value
+        fsw[i] = (fsw[i] & ~MODEL_SW) | (flags & MODEL_SW)
+        # IE is sticky: after the stores it is the op's, or a stack fault's (SF with it)
+        stack_fault = after[i] & SF
+        after[i] = (after[i] & ~f80.IE) | (flags & f80.IE) | (f80.IE if stack_fault else 0)
+    expected["fsw"] = fsw.astype(np.uint16)
+    expected["fsw after stores"] = after.astype(np.uint16)
 
 
 _LOAD_A87 = f"fld tbyte ptr [rdi+{_A}]"
@@ -706,5 +743,20 @@ def _state_forms() -> list[X87Form]:
     return forms
 
 
+def _transcendental_forms() -> list[X87Form]:
+    """FSIN … FYL2XP1 over the whole operand mix (specials, out-of-range operands, every
+    magnitude), with f80 as the model of their results (see x87_compare)."""
+    out = []
+    for form in transcendental_forms.FORMS:
+        snippet = x87_host.TRANSCENDENTAL_SNIPPETS[form.name]
+        inputs = x87_host.ext_pairs if snippet.b_bytes else _values_only
+        out.append(X87Form(form.name, snippet, inputs, ARITH_SW | f80.C2, model=form.model))
+    return out
+
+
+def _values_only(rng: random.Random, n: int) -> x87_host.Operands:
+    return (x87_host.ext_values(rng, n),)
+
+
 X87_FORMS: tuple[X87Form, ...] = tuple(_from_x87_host() + _arith_forms() + _other_forms()
-                                       + _state_forms())
+                                       + _state_forms() + _transcendental_forms())
