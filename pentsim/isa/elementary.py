@@ -147,7 +147,7 @@ def _sin_cos_reduced(r: int, g: int, f: int, r_err: int) -> tuple[Approx, Approx
 
 def _reduce(xm: int, xe: int, f: int) -> tuple[int, int, int, int]:
     """x = xm * 2**xe, 2**-2 <= x < 2**64, as x = k * pi/2 + r with |r| <= pi/4 (plus a
-    hair); returns (k mod 4, sign of r, |r| as an f-bit r * 2**-g, r's error in units).
+    hair); returns (k mod 4, sign of r, |r| as an f-bit r * 2**-g): r within 2 units.
 
     With pi/2 known to 4 units of 2**-g, r = x - k * pi/2 is within 4k < 2**66 units. The
     precision rises until r has f + 70 bits there, so after dropping to f bits its error is
@@ -178,7 +178,7 @@ Signed = tuple[int, Approx]  # (sign bit, magnitude)
 
 def sin_cos(xm: int, xe: int, bits: int) -> tuple[Signed, Signed]:
     """sin x and cos x for x = xm * 2**xe, 0 < x < 2**64, as (sign, |value|) each."""
-    f = bits + 24
+    f = max(bits, xm.bit_length()) + 24  # at least x's own bits
     if xm.bit_length() + xe <= -2:  # x < 1/4: no reduction needed
         quadrant, negative = 0, 0
         r, g = _as_fixed(xm, xe, f)
@@ -229,7 +229,7 @@ def _atan_reduced(t: int, g: int, f: int, t_err: int) -> Approx:
         t = (t << g) // ((1 << g) + root)
         t_err = t_err + 3
         halvings += 1
-    u, u_err = _square(t, g, f, t_err) if g >= f else (0, 0)
+    u, u_err = _square(t, g, f, t_err)
     series, s_err = _odd_series(u, f, alternating=True)
     value = t * series >> f
     err = s_err + u_err + t_err + 1
@@ -243,8 +243,8 @@ def _ratio_fixed(num: int, den: int, f: int) -> tuple[int, int]:
     return t, shift
 
 
-def atan2(ym: int, ye: int, y_negative_x: bool, xm: int, xe: int, bits: int) -> Approx:
-    """|atan2(y, x)| for y = ym * 2**ye > 0 and |x| = xm * 2**xe > 0; `y_negative_x` says
+def atan2(ym: int, ye: int, x_negative: bool, xm: int, xe: int, bits: int) -> Approx:
+    """|atan2(y, x)| for y = ym * 2**ye > 0 and |x| = xm * 2**xe > 0; `x_negative` says
     x < 0 (then the angle is pi - atan(y/|x|)).
 
     For x > 0 and y <= x the result is atan(y/x), possibly tiny, computed relative to its
@@ -256,14 +256,14 @@ def atan2(ym: int, ye: int, y_negative_x: bool, xm: int, xe: int, bits: int) -> 
     if y_scaled <= x_scaled:
         t, g = _ratio_fixed(y_scaled, x_scaled, f)
         small = _atan_reduced(t, g, f, 1)  # g >= f, as y / x <= 1
-        if not y_negative_x:
+        if not x_negative:
             return small
         angle = _shift_to(small, f)
         return Approx(pi_fixed(f) - angle.m, -f, angle.err + 4)
     t, g = _ratio_fixed(x_scaled, y_scaled, f)
     small = _shift_to(_atan_reduced(t, g, f, 1), f)
     half_pi = pi_fixed(f - 1)
-    if not y_negative_x:
+    if not x_negative:
         return Approx(half_pi - small.m, -f, small.err + 4)
     return Approx(half_pi + small.m, -f, small.err + 4)
 
@@ -298,9 +298,9 @@ def exp2m1(xm: int, xe: int, negative: bool, bits: int) -> Approx:
 # --- logarithm --------------------------------------------------------------------------------
 
 
-def log2(m: int, e: int, bits: int) -> tuple[int, Approx] | None:
-    """log2 of m * 2**e (m > 0, any size) as (sign, |value|), or None if it is an integer
-    (m * 2**e a power of two: the caller has the exact value, -e - (bit length - 1)).
+def log2(m: int, e: int, bits: int) -> Signed:
+    """log2 of m * 2**e (m > 0, any size, not a power of two: then log2 is an integer,
+    which the caller has exactly) as (sign, |value|).
 
     x = m' * 2**k with m' in [sqrt(1/2), sqrt(2)), log2 x = k + 2 atanh(s) / ln 2 with
     s = (m' - 1) / (m' + 1), |s| <= 0.172, and atanh s = s * A(s**2), A(u) = sum u**n /
@@ -310,7 +310,7 @@ def log2(m: int, e: int, bits: int) -> tuple[int, Approx] | None:
     b = m.bit_length() - 1
     k = b + e
     if m == 1 << b:
-        return None
+        raise ValueError("log2 of a power of two is exact: no approximation needed")
     top = 1 << b  # m' = m / top in [1, 2)
     if m * m > top * top * 2:  # m' > sqrt(2): use m' / 2
         top <<= 1
