@@ -73,6 +73,8 @@ def parse_token(text: str) -> Token:
         return Token("st", 10, text="st")
     if t in ("st(i)", "sti"):
         return Token("sti", 10, text="st(i)")
+    if re.fullmatch(r"st\([1-7]\)", t):  # one named stack register
+        return Token("fixed", 10, name=t, text=t)
     if t in _FIXED:
         return Token("fixed", _FIXED[t], name=t, text=t)
     raise PentsimError(f"cannot read the operand {text.strip()!r}",

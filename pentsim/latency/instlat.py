@@ -188,11 +188,14 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
         form = parse_form(op)
     except PentsimError as e:
         return None, f"not supported: {e.message}"
-    value = _angle(argument)
-    # "+ FADD": an FADD into ST(1) after each, which the next FSIN does not wait for (FSIN of
-    # 0.0 measures 16 alone and 17 with it)
-    unit = (form, parse_form("FADD st(i), st")) if fadd else (form,)
-    return Bench(unit, Setup(st_values=(value,) * 8)), ""
+    x = _angle(argument)
+    if not fadd:  # alone only where the result is the argument again: sin 0 = 0, cos x = x
+        return Bench((form,), Setup(st_values=(x,) * 8)), ""
+    # "+ FADD" puts the argument back for the next copy: FADD ST, ST(1) with ST(1) holding
+    # x - f(x), so every copy computes f of the same x
+    restore = x - (math.sin(x) if op == "FSIN" else math.cos(x))
+    unit = (form, parse_form("FADD st, st(1)"))
+    return Bench(unit, Setup(st_values=(x, restore) + (x,) * 6)), ""
 
 
 def _angle(text: str) -> float:

@@ -48,6 +48,11 @@ def _aligned(address: int, size: int) -> bool:
     return address % (4 if size in (4, 6) else 8) == 0
 
 
+def _occupancy(tc) -> int:
+    """Clocks an x87 instruction holds its pipe: up to where its trailing overlap begins."""
+    return max(1, tc.clocks - tc.int_overlap)
+
+
 def _string_bank_conflicts(mnemonic: str, accesses: tuple) -> int:
     """Iterations of REP MOVS / REP CMPS that hit one cache bank twice in a clock [A00
     §26.3]: MOVS reads the next element while it writes this one, a conflict when
@@ -563,22 +568,26 @@ class P55CModel:
         """Clocks the instruction holds its pipe when issued alone; x87 instructions release
         it when their trailing overlap clocks begin (the overlap is the hardware's, not a
         rule: `x87.latency` governs only the waits for results and for the FPU). -1 marks
-        a cost that depends on the run (`_repeat_clocks`)."""
-        if s.tc.data:
+        a cost that depends on the run (`_dynamic_clocks`)."""
+        tc = s.tc
+        if tc.data or (tc.early is not None and _occupancy(tc.early) != _occupancy(tc)):
             return -1
         if s.instr.mnemonic == "fxch" and not self.on["x87.fxch"]:
             return 0
         if s.family == "x87":
-            return max(1, s.tc.clocks - s.tc.int_overlap)
-        return s.tc.clocks
+            return _occupancy(tc)
+        return tc.clocks
 
     def _dynamic_clocks(self, s: StaticInfo, k: int, steps) -> int:
         """Clocks that depend on the run. A REP string instruction: base + per-iteration
         clocks for the iterations its memory accesses show [A00 §28.1]. BSF/BSR: about
         11 + 2n for n bits scanned [A97], 6 (BSF) / 7 (BSR) for a zero source [P54C-M].
         CPUID: 14 for leaf 0, 16 for the others [P54C-M]. 16-bit PUSHA/POPA: 9 when SP is
-        divisible by 4, else 5 [A00 §28.1]."""
+        divisible by 4, else 5 [A00 §28.1]. FSIN/FCOS of zero: their early class."""
         tc = s.tc
+        if tc.data is None:  # an x87 instruction that finishes early on a zero operand
+            early = self.notes.get(k) == ZERO
+            return _occupancy(tc.early if early else tc)
         if tc.data == "rep":
             return tc.clocks + tc.per_iteration * (len(steps[k][1]) // tc.accesses)
         if tc.data == "stack_alignment":  # the lowest stack address is SP (after PUSHA)
