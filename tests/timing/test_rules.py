@@ -999,6 +999,12 @@ def test_x87_latency__zero_dividend_and_radicand_finish_early():
     assert r.gap(1, 2) == 4
     r = run("    fld val\n    fsqrt\n    fsqrt")  # non-zero: 70
     assert r.gap(1, 2) == 70
+    # FSIN of zero 16 clocks (P54C-M 600), of a non-zero argument Agner's minimum, 65 less
+    # its 2 overlapping clocks before the next FSIN's wait for the result: 65.
+    r = run("    fldz\n    fsin\n    fsin")
+    assert r.gap(1, 2) == 16
+    r = run("    fld val\n    fsin\n    neg eax")
+    assert r.gap(1, 2) == 63
 
 
 def test_x87_latency__fdiv_does_not_overlap_integer_multiply():
