@@ -999,8 +999,8 @@ def test_x87_latency__zero_dividend_and_radicand_finish_early():
     assert r.gap(1, 2) == 4
     r = run("    fld val\n    fsqrt\n    fsqrt")  # non-zero: 70
     assert r.gap(1, 2) == 70
-    # FSIN of zero 16 clocks (P54C-M 600), of a non-zero argument Agner's minimum, 65 less
-    # its 2 overlapping clocks before the next FSIN's wait for the result: 65.
+    # FSIN of zero: 16 clocks (P54C-M 600). Of a non-zero argument: Agner's minimum 65, whose
+    # last 2 clocks overlap integer instructions: the NEG after it issues at 65 - 2.
     r = run("    fldz\n    fsin\n    fsin")
     assert r.gap(1, 2) == 16
     r = run("    fld val\n    fsin\n    neg eax")
