@@ -179,6 +179,20 @@ TRUST = """## How far to trust a report
 """
 
 
+def _trig_note(lines: list[instlat.Line]) -> str:
+    """The share without FSIN/FCOS, whose clocks follow their argument by no known rule."""
+    trig = [x for x in lines if x.result is not None and x.measured.name.startswith(("FSIN",
+                                                                                     "FCOS"))]
+    if not trig:
+        return ""
+    rest = instlat.summarize([x for x in lines if x not in trig])
+    ok = sum(instlat.line_ok(x) for x in trig)
+    return (f"Of the {len(trig)} FSIN/FCOS lines, whose clocks follow the argument by no rule "
+            f"a source gives (finding 17 of the rules page), {ok} match; the other "
+            f"{rest.compared} lines match in {rest.both_within} cases "
+            f"({100 * rest.both_within / rest.compared:.1f} %). ")
+
+
 def page(lines: list[instlat.Line]) -> str:
     s = instlat.summarize(lines)
     head = [
@@ -205,7 +219,8 @@ def page(lines: list[instlat.Line]) -> str:
         "dependent chain for L, independent copies for T, two unroll counts differenced) and "
         f"compares. {s.compared} lines are compared; {s.both_within} "
         f"({100 * s.both_within / s.compared:.1f} %) match in both L and T within 0.1 clock "
-        "(or 5 % above 2 clocks). The full line-by-line output is "
+        "(or 5 % above 2 clocks). "
+        f"{_trig_note(lines)}The full line-by-line output is "
         "[p54c_comparison.txt](p54c_comparison.txt).",
         "",
         *comparison(lines),
