@@ -60,6 +60,8 @@ EXAMPLES = [
     Example("W5 split", "w05_rmw_pair.asm", "w05_split", BOTH, 3, source="A00 §11"),
     Example("W7 fixed", "w07_cache_sets.asm", "fixed", BOTH, 3, trips=("trips", 4, 8),
             source="A00 §7"),
+    # "No extra clock" for SETNZ's 0Fh: the CMP m,0 + MOV pair (read/modify x MOV: 2) and
+    # SETNZ (1) make 3.
     Example("W9 SETNZ", "w09_prefix_shadow.asm", "setnz", P5, 3, source="A00 §12"),
     Example("W11", "w11_three_fadd_chains.asm", "w11", BOTH,
             starts=(0, 1, 2, 3, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11),
