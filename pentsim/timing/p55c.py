@@ -270,6 +270,7 @@ class P55CModel:
                 j += 1
         j = 0
         agi = on["agi"] and self.prev_writes
+        agi_reg = None
         for member in members:
             s = info[steps[member][0]]
             if self.late or s.store_source is not None:
@@ -281,17 +282,13 @@ class P55CModel:
                 stalls[j].append(Stall("FPU busy", self.multiplier_free - start, "integer "
                                        "multiply waits for FDIV/FSQRT (one FP multiplier)"))
                 start = self.multiplier_free
+            if agi and s.address_regs and agi_reg is None:
+                agi_reg = self._agi(s)
+                agi_at = j
             j += 1
-        if agi and start == self.clock:  # a slot already delayed has its address in time
-            j = 0
-            for member in members:
-                s = info[steps[member][0]]
-                reg = self._agi(s) if s.address_regs else None
-                if reg:  # one clock for the whole slot (lockstep)
-                    stalls[j].append(Stall("AGI", 1, f"AGI {reg.upper()}"))
-                    start += 1
-                    break
-                j += 1
+        if agi_reg and start == self.clock:  # a slot already delayed has its address in time
+            stalls[agi_at].append(Stall("AGI", 1, f"AGI {agi_reg.upper()}"))  # lockstep: 1
+            start += 1
         if steps[members[0]][1] or (len(members) == 2 and steps[members[1]][1]):
             start = self._memory_waits(members, steps, start, stalls)
         return start, stalls
@@ -403,8 +400,8 @@ class P55CModel:
                                            f"read at {address:#x}"))
         if extras is not None:
             start += self._combined_extra(extras, stalls)
-        if len(members) == 1 and steps[members[0]][0] in self.rep_two_streams and \
-                on["imperfect.bank"]:
+        if self.rep_two_streams and len(members) == 1 and \
+                steps[members[0]][0] in self.rep_two_streams and on["imperfect.bank"]:
             s = self.info[steps[members[0]][0]]
             if s.tc.accesses == 2:  # REP MOVS / REP CMPS
                 conflicts = _string_bank_conflicts(s.instr.mnemonic, steps[members[0]][1])
@@ -477,10 +474,14 @@ class P55CModel:
             room = self.issued[member - fifo]
             if room > clock:
                 clock, self.dec_used = room, 0
-        if on["cache.code"]:
-            fetched = self._fetch(index, clock)
-            if fetched != clock:
-                clock, self.dec_used, cause = fetched, 0, "I-cache miss"
+        if on["cache.code"]:  # (inline for speed: this runs for every instruction)
+            address, first, last, length = self.fetch[index]
+            if last != self.fetched_line or first != last:
+                misses = self.icache.read(address, length)
+                self.fetched_line = last
+                if misses:
+                    clock, self.dec_used = clock + misses * self.opt.miss_clocks, 0
+                    cause = "I-cache miss"
         extra, mode = self.decode_costs[index]
         if extra and cause == "decode":
             cause = "prefix decode"
@@ -643,7 +644,8 @@ class P55CModel:
             self.after_emms = s.instr.mnemonic == "emms"
             self.last_mode = s.family
         self.prev_writes = prev
-        self.slot_issue.append(start)
+        if self.slot_decoder:
+            self.slot_issue.append(start)
         self.clock = end
         if self.late:  # results now ready are no longer late
             self.late = {r: v for r, v in self.late.items() if v[0] > end}
