@@ -17,8 +17,9 @@ from pentsim.charts import simulator as chart_commands
 from pentsim.charts.methods import add_methods_parser
 from pentsim.exec.run import Run, run
 from pentsim.expect import check, expectation_path
-from pentsim.inputs import add_input_arguments, parse_inputs
+from pentsim.inputs import add_cpu_argument, add_input_arguments, parse_inputs
 from pentsim.isa import f80, registers
+from pentsim.latency import command as latency_command
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
@@ -121,7 +122,7 @@ def _list_rules() -> int:
     width = max(len(name) for name in RULES)
     for rule in RULES.values():
         print(f"{rule.name:<{width}}  {rule.summary}\n{'':<{width}}  source: "
-              f"pentium-mmx-timing.md {rule.source}")
+              f"docs/timing-rules.md#{rule.name}; {rule.source}")
     return 0
 
 
@@ -206,8 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="print the pentsim.report/1 JSON")
     c.add_argument("--warm", action="store_true",
                    help="call the entry once first and report the second call")
-    c.add_argument("--cpu", choices=("p55c", "p54c"), default="p55c",
-                   help="P55C (Pentium MMX, default) or P54C (Pentium without MMX)")
+    add_cpu_argument(c)
     c.add_argument("--model", choices=sorted(MODELS), default="full",
                    help="full (every rule, default), pairing (pairing only, no stalls) or "
                         "count (one clock per instruction)")
@@ -235,6 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
     scene_command.add_parser(commands)
     schedule_command.add_parser(commands)
     diff_command.add_parser(commands)
+    latency_command.add_parser(commands)
     chart_commands.add_parser(commands, add_methods_parser, add_scene_chart_parser)
     return parser
 

@@ -1,6 +1,7 @@
 """The command-line options that say how a listing is called, shared by every command that
 runs one (`run`, `report`, `schedule`, `diff`): the entry, registers and memory to set
-first, cdecl arguments, and the step limit; and turning what the user typed into values."""
+first, cdecl arguments, and the step limit; the CPU to time on; and turning what the user
+typed into values."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import argparse
 
 from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.masm.errors import PentsimError
+from pentsim.timing.cpu import CPUS
 from pentsim.workload import Workload
 
 
@@ -22,6 +24,14 @@ def add_input_arguments(p: argparse.ArgumentParser) -> None:
                    help="push a 32-bit argument for a cdecl entry (first is [esp+4])")
     p.add_argument("--max-steps", type=int, default=DEFAULT_MAX_STEPS, metavar="N",
                    help=f"stop after N instructions (default {DEFAULT_MAX_STEPS:,})")
+
+
+def add_cpu_argument(p: argparse.ArgumentParser, what: str = "the CPU description to time "
+                     "on") -> None:
+    """`--cpu`, with the choices of the CPU registry (`pentsim.timing.cpu.CPUS`)."""
+    p.add_argument("--cpu", choices=sorted(CPUS), default="p55c",
+                   help=f"{what}: " + "; ".join(f"{d.name}: {d.title}" for d in CPUS.values())
+                   + " (default p55c)")
 
 
 def number(text: str) -> int:

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from pentsim.isa import mnemonics, registers
 from pentsim.masm import ast
+from pentsim.masm.decode import decode
 from pentsim.masm.encode import encode
 from pentsim.masm.errors import MasmError, SourceLoc, did_you_mean
 from pentsim.masm.operands import (
@@ -26,6 +27,7 @@ from pentsim.masm.operands import (
     evaluate,
     expand_implied,
     int_bytes,
+    prefix_for,
     real_bytes,
     to_operand,
 )
@@ -47,7 +49,8 @@ PAGE = 0x1000
 DATA_SIZES = {"db": 1, "sbyte": 1, "byte": 1, "dw": 2, "sword": 2, "word": 2, "dd": 4,
               "sdword": 4, "dword": 4, "real4": 4, "df": 6, "fword": 6, "dq": 8, "qword": 8,
               "real8": 8, "dt": 10, "tbyte": 10, "real10": 10}
-_BRANCHES = {f"j{cc}" for cc in mnemonics.CONDITIONS} | {"jmp", "call", "loop", "jecxz"}
+_BRANCHES = {f"j{cc}" for cc in mnemonics.CONDITIONS} | {"jmp", "call", "loop", "loope",
+                                                          "loopne", "jecxz"}
 _MAX_PASSES = 16
 MAX_IMAGE = 64 << 20  # bytes: a listing that lays out larger than this is surely a typo
 
@@ -112,6 +115,7 @@ class _Item:
     mnemonic: str = ""
     proc: str | None = None
     regions: tuple[str, ...] = ()
+    prefix: str | None = None  # 'rep', 'repe', 'repne' or 'lock'
 
 
 class _Layout:
@@ -232,6 +236,10 @@ class _Layout:
         previous.append((position, st, here))
 
     def _check_mnemonic(self, st: ast.Instruction) -> None:
+        reason = mnemonics.UNSUPPORTED.get(st.mnemonic)
+        if reason is not None:
+            raise MasmError(f"{st.mnemonic.upper()} is not supported in flat user code: "
+                            f"{reason}", st.loc)
         if mnemonics.canonical(st.mnemonic) is None:
             hint = did_you_mean(st.mnemonic, mnemonics.ALL_SPELLINGS)
             if not st.operands:
@@ -325,9 +333,11 @@ class _Layout:
         scope = self._scope(item, item.address, item.position)
         branch = mnemonic in _BRANCHES
         ops = [to_operand(evaluate(e, scope, st.loc), st.loc, branch) for e in st.operands]
-        mnemonic, ops = expand_implied(mnemonic, ops)
-        _check_imm_sizes(mnemonic, ops, st.loc)
-        item.encoding, item.operands = encode(mnemonic, tuple(ops), item.address, st.loc)
+        mnemonic, ops = expand_implied(mnemonic, ops, st.loc)
+        ops = _fit_immediates(mnemonic, ops, st.loc)
+        item.prefix = prefix_for(st.prefix, mnemonic, ops, st.loc)
+        item.encoding, item.operands = encode(mnemonic, tuple(ops), item.address, st.loc,
+                                              item.prefix)
         item.mnemonic = mnemonic
 
     # ---- data -------------------------------------------------------------------------
@@ -378,7 +388,6 @@ class _Layout:
     def _program(self) -> Program:
         images = {key: SegmentImage(seg.name, seg.base, bytearray(seg.size), seg.is_code)
                   for key, seg in self.segments.items()}
-        instructions: list[Instr] = []
         data_items: list[DataItem] = []
         for item in self.items:
             image = images[item.segment.name.lower()]
@@ -386,17 +395,16 @@ class _Layout:
             st = item.statement
             if isinstance(st, ast.Instruction):
                 image.data[offset:offset + len(item.encoding)] = item.encoding
-                instructions.append(Instr(
-                    len(instructions), item.address, item.mnemonic, st.mnemonic,
-                    item.operands, item.encoding, st.loc, _text(item.mnemonic, item.operands),
-                    item.proc, item.regions,
-                ))
             elif isinstance(st, ast.DataDef):
                 data = self._data_bytes(item)
                 image.data[offset:offset + len(data)] = data
                 data_items.append(DataItem(item.address, st.name, st.kind, data, st.loc))
             elif isinstance(st, ast.Align) and image.is_code:
                 image.data[offset:offset + item.size] = b"\x90" * item.size
+        instructions: list[Instr] = []
+        for key, seg in self.segments.items():
+            if seg.is_code:
+                instructions += self._code(seg, images[key], len(instructions))
         symbols = {self.label_names[k]: self._symbol(k) for k in self.labels}
         for key, defs in self.equates.items():
             st = defs[-1][1]
@@ -412,6 +420,62 @@ class _Layout:
                        data_items, entry, self.files)
 
 
+    # ---- code: assembled instructions, and the bytes between them decoded ----------------
+    def _code(self, seg: _Seg, image: SegmentImage, first: int) -> list[Instr]:
+        """The instructions of one code segment, in address order, covering every byte.
+
+        Data (DB, DW, …) and ALIGN padding in code are decoded (`masm/decode.py`) and run
+        like any instruction. Decoding may run on into the next statement's bytes (`DB 66h`
+        before `mov eax, ebx` is one instruction, `mov ax, bx`); an assembled instruction
+        taken in whole that way is replaced by the decoded one. A label inside a decoded
+        instruction, or a decoded instruction that ends inside an assembled one, is an error.
+        """
+        out: list[Instr] = []
+        labels = {item.address: self.label_names[key] for key, item in self.labels.items()
+                  if item.segment is seg}
+        pos = seg.base
+        for item in seg.items:
+            st = item.statement
+            if not isinstance(st, ast.Instruction | ast.DataDef | ast.Align) or not item.size:
+                continue
+            end = item.address + item.size
+            if end <= pos:
+                continue  # taken in whole by a decoded instruction before it
+            if isinstance(st, ast.Instruction):
+                if item.address < pos:
+                    raise MasmError(f"the bytes before this instruction decode into one that "
+                                    f"ends inside it (at {pos:#010x})", st.loc,
+                                    "a DB of prefixes or opcodes must make whole instructions")
+                out.append(Instr(
+                    first + len(out), item.address, item.mnemonic, st.mnemonic,
+                    item.operands, item.encoding, st.loc,
+                    _text(item.mnemonic, item.operands, item.prefix), item.proc, item.regions,
+                    rep=item.prefix if item.prefix != "lock" else None,
+                    lock=item.prefix == "lock",
+                ))
+                pos = end
+                continue
+            at = max(pos, item.address)
+            while at < end:
+                d = decode(bytes(image.data[at - image.base:]), at, st.loc, labels)
+                after = at + d.length
+                inside = [name for address, name in labels.items() if at < address < after]
+                if inside:
+                    raise MasmError(f"label {inside[0]} is inside the instruction decoded from "
+                                    f"the bytes at {at:#010x}", st.loc,
+                                    "a jump there would run other bytes than the ones at it")
+                prefix = d.rep or ("lock" if d.lock else None)
+                out.append(Instr(
+                    first + len(out), at, d.mnemonic, d.mnemonic, d.operands,
+                    bytes(image.data[at - image.base:after - image.base]), st.loc,
+                    _text(d.mnemonic, d.operands, prefix), item.proc, item.regions,
+                    rep=d.rep, lock=d.lock, from_data=True,
+                ))
+                at = after
+            pos = at
+        return out
+
+
 def _real_text(x) -> str | None:
     """The text of a real literal, with its sign ('-2.5' from UnOp('-', Real('2.5')))."""
     if isinstance(x, ast.Real):
@@ -421,22 +485,47 @@ def _real_text(x) -> str | None:
     return None
 
 
-def _check_imm_sizes(mnemonic: str, ops: list[Operand], loc: SourceLoc) -> None:
-    """Say which immediate does not fit, before the encoder says only 'invalid operands'."""
+def _fit_immediates(mnemonic: str, ops: list[Operand], loc: SourceLoc) -> list[Operand]:
+    """Immediates of byte and word instructions, reduced the way MASM reduces them.
+
+    MASM evaluates constants in 32 bits, then accepts for an n-bit operand (n = 8 or 16) a
+    value whose bits above n are all zeros or all ones, and keeps its low n bits: so
+    `AND DH, NOT 80H` (NOT 80H is 0FFFFFF7Fh) is `AND DH, 7FH`, as MASM 5.1/6.1 and TASM
+    assemble it, and -200 for a byte is 38h. In numbers, the value lies in [-2**n, 2**n).
+    Anything else is a real overflow and an error (256, or -257, for a byte), before the
+    encoder would say only "invalid operands".
+    """
     sized = [o for o in ops if not isinstance(o, Imm)]
     width = max((o.reg.size for o in sized if hasattr(o, "reg") and o.reg.kind == "gpr"),
                 default=0) or max((o.size for o in sized if isinstance(o, Mem)), default=0)
+    if width not in (1, 2) or mnemonic in _SHIFTS:
+        return ops
+    bits = 8 * width
+    out = []
     for o in ops:
-        if isinstance(o, Imm) and width in (1, 2) and mnemonic not in _SHIFTS:
-            if not -(1 << (8 * width - 1)) <= o.value < (1 << (8 * width)):
-                raise MasmError(f"immediate {o.value} does not fit in {8 * width} bits", loc)
+        if isinstance(o, Imm) and not -(1 << (bits - 1)) <= o.value < (1 << bits):
+            if not -(1 << bits) <= _signed32(o.value) < (1 << bits):
+                raise MasmError(f"immediate {o.value} does not fit in {bits} bits", loc)
+            o = Imm(o.value & ((1 << bits) - 1))
+        out.append(o)
+    return out
+
+
+def _signed32(value: int) -> int:
+    """A constant as MASM holds it: a 32-bit two's-complement number."""
+    value &= 0xFFFFFFFF
+    return value - (1 << 32) if value >> 31 else value
 
 
 _SHIFTS = {"shl", "shr", "sar", "rol", "ror", "rcl", "rcr", "shld", "shrd", "ret"}
 
 
-def _text(mnemonic: str, ops: tuple[Operand, ...]) -> str:
-    return f"{mnemonic} {', '.join(_fmt(o) for o in ops)}".rstrip()
+def _text(mnemonic: str, ops: tuple[Operand, ...], prefix: str | None = None) -> str:
+    """The instruction as MASM text; a string instruction's operands (and XLAT's) are
+    implied by its mnemonic, so they are not shown (`rep movsd`)."""
+    shown = () if mnemonic in mnemonics.STRING or mnemonic == "xlat" else ops
+    head = f"{prefix} {mnemonic}" if prefix else mnemonic
+    return f"{head} {', '.join(_fmt(o) for o in shown)}".rstrip()
 
 
 def _fmt(op: Operand) -> str:

@@ -19,7 +19,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from pentsim.inputs import add_input_arguments, workload_from_args
+from pentsim.inputs import add_cpu_argument, add_input_arguments, workload_from_args
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers
 from pentsim.report.diff import compare, region_table
@@ -53,8 +53,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    "'; PMMX-BEGIN NAME' region")
     p.add_argument("--out", metavar="FILE|DIR", help="write the scheduled text (see below; "
                    "default: only show the changed blocks)")
-    p.add_argument("--cpu", choices=("p55c", "p54c"), default="p55c",
-                   help="the model to schedule for (default p55c)")
+    add_cpu_argument(p, "the model to schedule for")
     p.add_argument("--model", choices=sorted(MODELS), default="full",
                    help="timing model used as the cost (default full)")
     p.add_argument("--no", action="append", default=[], metavar="RULE",
