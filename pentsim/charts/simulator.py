@@ -102,7 +102,8 @@ def texture_workloads() -> list[Workload]:
     from pentsim.kernels.harness import load_passes
     from pentsim.kernels.tables import tables
 
-    program, table_bytes = load_passes(), tables("565").symbols()
+    program = load_passes()
+    table_bytes = tables("565").images(program)
     fixed = lambda texels: round(texels * (1 << 22)) & 0xFFFFFFFF  # noqa: E731 - 10.22
     common = (fixed(-1.5), fixed(0.6), fixed(1 / 80), fixed(1 / 320), 220, BUFFER_BASE, 3)
     screen = (("screen", 2 * 256),)

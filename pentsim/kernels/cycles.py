@@ -171,7 +171,7 @@ class ClockBench(CallTimer):
                  options: Options | None = None, scanline: Scanline = SCANLINE):
         super().__init__(program if program is not None else load_passes(), options)
         self.scanline = scanline
-        for name, data in tables(fmt).symbols().items():
+        for name, data in tables(fmt).images(self.machine.program).items():
             self.machine.write(name, data)
         self.screen = self.machine.add_buffer("screen", 2 * (MAX_LENGTH + 8))
         self.turbulence_at = self.machine.address("turbulenceBuf")

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from pentsim.exec import Machine
+from pentsim.kernels.registry import DEFAULT_KERNELS, kernel_set
 from pentsim.kernels.scene import MAX_SIZE, Scene, Span
 from pentsim.kernels.tables import tables
 from pentsim.listings import listing
@@ -31,9 +32,16 @@ ROW_WORDS = MAX_SIZE + 8  # a scanline, plus the template's reads past the end
 
 
 @cache
+def load_kernels(name: str = DEFAULT_KERNELS) -> Program:
+    """The program of a kernel set (`registry.KERNEL_SETS`: "tuned" or "first"),
+    assembled once per process (it takes about a second)."""
+    return assemble(listing(kernel_set(name).listing))
+
+
+@cache
 def load_passes(path: Path | None = None) -> Program:
-    """passes.asm assembled (once per process: it takes about a second)."""
-    return assemble(path or listing("kernels/passes.asm"))
+    """passes.asm assembled: the default (tuned) kernels, or the listing at `path`."""
+    return assemble(path) if path is not None else load_kernels()
 
 
 @dataclass
@@ -50,7 +58,7 @@ class KernelMachine:
     def __init__(self, fmt: str = "565", program: Program | None = None):
         self.fmt = fmt
         self.machine = Machine(program if program is not None else load_passes())
-        for name, data in tables(fmt).symbols().items():
+        for name, data in tables(fmt).images(self.machine.program).items():
             self.machine.write(name, data)
         self.screen = self.machine.add_buffer("screen", 2 * ROW_WORDS)
         self.zrow = self.machine.add_buffer("zrow", 2 * ROW_WORDS)

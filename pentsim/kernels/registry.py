@@ -10,6 +10,11 @@ measures it. The harness (`KernelMachine.pass_span`), the twins (`Scene.kind` ha
 row to `pentsim.reference.textures`), the clock table (`cycles.py`), the charts and
 `pentsim render` read these rows.
 
+The registry also names the kernel sets (`KernelSet`): the same routines and passes
+written twice, "tuned" (asm/kernels/, the default) and "first" (asm/kernels/first/, as
+first written, before they were scheduled for the U/V pipes). Both draw the same pixels;
+they differ in clocks, and in the layout of some tables (`tables.Tables.images`).
+
 A new texture is its asm (a colour routine and its passes, INCLUDEd by passes.asm), its
 twin and ideal in `pentsim.reference`, and one `register(Texture(...))` here. The twins
 never import this module: it points at them, not the other way round (DESIGN.md:
@@ -50,7 +55,7 @@ class Texture:
     variants: tuple[Variant, ...]
     passes: Mapping[str, str]  # mode (FLAT, PERSPECTIVE, EVERY, DIVIDE) -> entry
     routine_coords: tuple[str, ...]  # the routine's arguments before alignPixNum
-    tables: tuple[str, ...]  # its own tables (symbols of tables.Tables.symbols)
+    tables: tuple[str, ...]  # its own tables (tables.Tables.symbols), those of every kernel set
     twin: Twin
     ideal: Ideal
     octaves: int | None = None  # a fixed octave count (noise: 1); None: the scene's
@@ -74,6 +79,35 @@ class Texture:
 
     def pass_entry(self, perspective: bool) -> str:
         return self.passes[PERSPECTIVE if perspective else FLAT]
+
+
+@dataclass(frozen=True)
+class KernelSet:
+    """One version of the kernels: a program holding every routine and pass of the rows
+    below, with the same names and calling conventions as every other set."""
+
+    name: str
+    listing: str  # the program, relative to asm/ (pentsim.listings.listing)
+    describe: str
+
+
+KERNEL_SETS = {k.name: k for k in (
+    KernelSet("tuned", "kernels/passes.asm",
+              "scheduled for the U/V pipes: software-pipelined loops, DWORD colour tables, "
+              "no prefixes or MOVZX in the loops (the default)"),
+    KernelSet("first", "kernels/first/passes.asm",
+              "as first written, from the article's prose, before any scheduling"),
+)}
+DEFAULT_KERNELS = "tuned"
+
+
+def kernel_set(name: str) -> KernelSet:
+    """The kernel set `name`; an unknown one is the user's error."""
+    try:
+        return KERNEL_SETS[name.lower()]
+    except KeyError:
+        raise PentsimError(f"unknown kernel set {name!r}",
+                           "kernel sets: " + ", ".join(KERNEL_SETS)) from None
 
 
 _ROWS: dict[str, Texture] = {}

@@ -43,6 +43,8 @@ from functools import cache
 
 import numpy as np
 
+from pentsim.masm.program import Program
+
 FORMATS = ("565", "555")
 SQRT_ENTRIES = 2048
 WOOD_ENTRIES = 6000
@@ -170,9 +172,37 @@ class Tables:
     grad: np.ndarray
 
     def symbols(self) -> dict[str, np.ndarray]:
-        """Data symbol of the asm -> the array the harness writes there."""
+        """Data symbol of the asm -> the array the harness writes there (its values; the
+        layout in memory is the listing's, see `images`)."""
         return {"sqrtTable": self.sqrt, "woodTable": self.wood, "MarbleTable": self.marble,
                 "grayTable": self.gray, "perm": self.perm, "gradTable": self.grad}
+
+    def images(self, program: Program) -> dict[str, np.ndarray]:
+        """The tables as `program` declares them: each symbol it defines, its entries
+        zero-extended to the element size of its declaration (the first kernels declare
+        `MarbleTable DW`, the tuned ones `MarbleTable DD`: one colour per DWORD, so a
+        lookup is a plain 32-bit MOV). The values are the same either way; only the
+        layout is the listing's choice. A declaration too small for its table, or an
+        element narrower than the values, is an error here rather than a wrong image."""
+        out = {}
+        declared = {k.lower(): s for k, s in program.symbols.items()}
+        for name, values in self.symbols().items():
+            symbol = declared.get(name.lower())
+            if symbol is None or symbol.kind != "data":
+                continue
+            width = symbol.size
+            if width not in _WIDTHS or width < values.dtype.itemsize:
+                raise ValueError(f"{name} is declared with {width}-byte entries; "
+                                 f"its values need {values.dtype.itemsize}")
+            image = values.astype(_WIDTHS[width])
+            if image.nbytes > symbol.length:
+                raise ValueError(f"{name} holds {symbol.length} bytes; its table needs "
+                                 f"{image.nbytes}")
+            out[name] = image
+        return out
+
+
+_WIDTHS = {1: np.uint8, 2: np.uint16, 4: np.uint32}
 
 
 @cache

@@ -55,10 +55,13 @@ def listing(program: Program, only: str | None = None) -> str:
 
 
 def includers(fragment: str | Path) -> list[Path]:
-    """The .asm files below the fragment's folder (and its parent) that INCLUDE it."""
+    """The .asm files below the fragment's folder (and its parent) that INCLUDE it: the
+    INCLUDE must name this very file (relative to the including file), not another file
+    of the same name in another folder."""
     path = Path(fragment)
     pattern = re.compile(rf"^\s*INCLUDE\s+(\S*[/\\])?{re.escape(path.name)}\s*(;.*)?$",
                          re.IGNORECASE | re.MULTILINE)
+    target = path.resolve()
     found = []
     for folder in dict.fromkeys((path.parent, path.parent.parent)):
         for candidate in sorted(folder.rglob("*.asm")):
@@ -66,7 +69,10 @@ def includers(fragment: str | Path) -> list[Path]:
                 text = candidate.read_text(encoding="latin-1")
             except OSError:
                 continue
-            if pattern.search(text) and candidate not in found:
+            names = (m.group(0).split(None, 1)[1].split(";")[0].strip()
+                     for m in pattern.finditer(text))
+            if any((candidate.parent / n.replace("\\", "/")).resolve() == target
+                   for n in names) and candidate not in found:
                 found.append(candidate)
     return found
 

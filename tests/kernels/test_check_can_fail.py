@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pentsim.kernels.harness import KernelMachine, load_passes
+from pentsim.kernels import registry
+from pentsim.kernels.harness import KernelMachine, load_kernels
 from pentsim.kernels.scene import Scene
 from pentsim.kernels.tables import tables
 from pentsim.masm import assemble
@@ -25,27 +26,32 @@ ROOT = Path(__file__).resolve().parents[2]
 SCENE = {"wood": Scene("wood", 24, 6, zbuffer=True), "marble": Scene("marble", 24, 6),
          "fbm": Scene("fbm", 24, 6, perspective=True)}
 
-# file, text, replacement, scene it must break
+# kernel set, file, text, replacement, scene it must break
 MUTANTS = {
-    "wood index x16": ("simd_wood.asm", "wood15      DQ  000F000F000F000Fh",
+    "wood index x16": ("first", "simd_wood.asm", "wood15      DQ  000F000F000F000Fh",
                        "wood15      DQ  0010001000100010h", "wood"),
-    "fade constant": ("simd_octave.asm", "octFade     DQ  6000600060006000h",
+    "fade constant": ("first", "simd_octave.asm", "octFade     DQ  6000600060006000h",
                       "octFade     DQ  5FFF5FFF5FFF5FFFh", "marble"),
-    "turbulence shift": ("simd_octave.asm",
+    "turbulence shift": ("first", "simd_octave.asm",
                          "octShift, 5\n        mov   DWORD PTR octShift+4, 0\noct_octave:",
                          "octShift, 4\n        mov   DWORD PTR octShift+4, 0\noct_octave:",
                          "marble"),
-    "even pixels not averaged": ("octave_quad.inc", "        paddw mm2, octPrevH",
+    "even pixels not averaged": ("first", "octave_quad.inc", "        paddw mm2, octPrevH",
                                  "        nop", "fbm"),
-    "no pixel 0 = pixel 1": ("passes.asm",
+    "no pixel 0 = pixel 1": ("first", "passes.asm",
                              "        mov   WORD PTR turbulenceBuf, ax    ; pixel 0 = pixel 1",
                              "        nop", "wood"),
-    "marble turbulence x12": ("simd_marble.asm", "marble5     DQ  0005000500050005h",
+    "marble turbulence x12": ("first", "simd_marble.asm", "marble5     DQ  0005000500050005h",
                               "marble5     DQ  0006000600060006h", "marble"),
 }
+SCENE["wood linear"] = Scene("wood", 24, 6, variant="linear")
 
 
 CORRUPTION = {"perm": 7, "gradTable": 0x01000100}  # else the lowest bit
+TABLE_SCENE = {"woodTable": Scene("wood", 24, 6), "sqrtTable": Scene("wood", 24, 6),
+               "MarbleTable": Scene("marble", 24, 6),
+               "grayTable": Scene("noise", 24, 6), "gradTable": Scene("fbm", 24, 6),
+               "perm": Scene("fbm", 24, 6)}
 
 
 def _differs(machine: KernelMachine, scene: Scene) -> int:
@@ -53,35 +59,36 @@ def _differs(machine: KernelMachine, scene: Scene) -> int:
     return int(np.count_nonzero(result.pixels != tx.render(scene)[0]))
 
 
-def test_the_unmutated_copy_matches(tmp_path):
-    program = assemble(_copy(tmp_path) / "kernels" / "passes.asm")
+@pytest.mark.parametrize("kernels", sorted(registry.KERNEL_SETS))
+def test_the_unmutated_copy_matches(tmp_path, kernels):
+    program = assemble(_copy(tmp_path) / registry.kernel_set(kernels).listing)
     for scene in SCENE.values():
         assert _differs(KernelMachine(scene.fmt, program), scene) == 0
 
 
 @pytest.mark.parametrize("name", sorted(MUTANTS))
 def test_a_changed_listing_is_caught(tmp_path, name):
-    file, old, new, scene_name = MUTANTS[name]
+    kernels, file, old, new, scene_name = MUTANTS[name]
     asm = _copy(tmp_path)
-    path = asm / "kernels" / file
+    passes = asm / registry.kernel_set(kernels).listing
+    path = passes.parent / file
     text = path.read_text()
     assert text.count(old) == 1, f"the mutant's anchor must be unique in {file}"
     path.write_text(text.replace(old, new))
-    program = assemble(asm / "kernels" / "passes.asm")
+    program = assemble(passes)
     assert _differs(KernelMachine("565", program), SCENE[scene_name]) > 0
 
 
-@pytest.mark.parametrize("symbol", ["woodTable", "sqrtTable", "gradTable", "perm",
-                                    "MarbleTable", "grayTable"])
-def test_a_corrupted_table_is_caught(symbol):
-    machine = KernelMachine("565", load_passes())
-    data = tables("565").symbols()[symbol].copy()
+@pytest.mark.parametrize("kernels,symbol", [
+    (k, name) for k in sorted(registry.KERNEL_SETS)
+    for name in tables("565").images(load_kernels(k))])
+def test_a_corrupted_table_is_caught(kernels, symbol):
+    """Every table a kernel set declares is read: corrupt it and the pixels differ."""
+    machine = KernelMachine("565", load_kernels(kernels))
+    data = tables("565").images(machine.machine.program)[symbol].copy()
     data[1::3] ^= CORRUPTION.get(symbol, 1)  # every third entry
     machine.machine.write(symbol, data)
-    scene = {"woodTable": Scene("wood", 24, 6), "sqrtTable": Scene("wood", 24, 6),
-             "MarbleTable": Scene("marble", 24, 6), "grayTable": Scene("noise", 24, 6)
-             }.get(symbol, Scene("fbm", 24, 6))
-    assert _differs(machine, scene) > 0
+    assert _differs(machine, TABLE_SCENE[symbol]) > 0
 
 
 def _copy(tmp_path: Path) -> Path:

@@ -42,7 +42,8 @@ def test_a_measurement_is_a_first_call_through_ret(bench):
     not change what is timed)."""
     for texture, variant in (("wood", "sqrt"), ("marble", "")):
         m = bench.pass_(texture, variant, 20, 2)
-        memory = {name: data.tobytes() for name, data in tables("565").symbols().items()}
+        memory = {name: data.tobytes()
+                  for name, data in tables("565").images(bench.program).items()}
         args = bench.pass_args(texture, variant, 20, 2)
         args[5] = 0x00F00000 - 0x10000 + 0x100  # a screen row inside the stack region
         timeline, call = time_call(bench.program, cycles.pass_entry(texture), memory=memory,

@@ -5,6 +5,7 @@ view offset and angle, with and without perspective and Z-buffer.
 Sizes are small (CI), but cover the shapes that matter: widths that are not a multiple
 of 4 (the Z-buffer template's end pixels, the memcpy tail), 1-pixel scanlines, spans cut
 by the 32-pixel perspective subdivision, and one long perspective span (n_iter = 55).
+The options and the wood variants are drawn by both kernel sets (tuned, first).
 """
 
 from __future__ import annotations
@@ -14,10 +15,20 @@ import itertools
 import numpy as np
 import pytest
 
+from pentsim.kernels import registry
+from pentsim.kernels.harness import KernelMachine, load_kernels
 from pentsim.kernels.scene import Scene
+from pentsim.kernels.tables import FORMATS
 from pentsim.reference import textures as tx
 
 TEXTURES = ("noise", "fbm", "wood", "marble")
+
+
+@pytest.fixture(scope="module", params=sorted(registry.KERNEL_SETS))
+def each_kernels(request) -> dict[str, KernelMachine]:
+    """A machine per pixel format of each kernel set."""
+    program = load_kernels(request.param)
+    return {fmt: KernelMachine(fmt, program) for fmt in FORMATS}
 
 
 def _check(machines, scene: Scene) -> None:
@@ -33,15 +44,15 @@ def _check(machines, scene: Scene) -> None:
 @pytest.mark.parametrize("zbuffer", [False, True])
 @pytest.mark.parametrize("perspective", [False, True])
 @pytest.mark.parametrize("texture", TEXTURES)
-def test_options(machines, texture, perspective, zbuffer, fmt):
-    _check(machines, Scene(texture, 16, 8, fmt=fmt, perspective=perspective, zbuffer=zbuffer))
+def test_options(each_kernels, texture, perspective, zbuffer, fmt):
+    _check(each_kernels, Scene(texture, 16, 8, fmt=fmt, perspective=perspective, zbuffer=zbuffer))
 
 
 @pytest.mark.parametrize("variant,perspective,zbuffer",
                          list(itertools.product(["linear", "sqrt"], [False, True],
                                                 [False, True])))
-def test_wood_variants(machines, variant, perspective, zbuffer):
-    _check(machines, Scene("wood", 37, 5, variant=variant, perspective=perspective,
+def test_wood_variants(each_kernels, variant, perspective, zbuffer):
+    _check(each_kernels, Scene("wood", 37, 5, variant=variant, perspective=perspective,
                            zbuffer=zbuffer, angle=0.4, centre=(0.3, -0.6)))
 
 

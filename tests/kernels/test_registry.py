@@ -18,7 +18,7 @@ import pytest
 
 from pentsim.charts.methods import variants_program
 from pentsim.kernels import registry
-from pentsim.kernels.harness import load_passes
+from pentsim.kernels.harness import load_kernels
 from pentsim.kernels.scene import Scene
 from pentsim.masm.errors import PentsimError
 from pentsim.reference import textures as tx
@@ -89,16 +89,33 @@ def test_the_render_command_lists_the_registry():
         command.scene_from_args(_parser().parse_args(["render", "grey"]))
 
 
-def test_every_row_names_what_the_asm_has():
-    passes, variants = load_passes().symbols, variants_program().symbols
+@pytest.mark.parametrize("kernels", sorted(registry.KERNEL_SETS))
+def test_every_row_names_what_the_asm_has(kernels):
+    """Every kernel set has every row's passes and routines; a row's tables are those some
+    set's routines read (the tuned wood reads sqrt10Table where the first reads sqrtTable)."""
+    passes, variants = load_kernels(kernels).symbols, variants_program().symbols
     for row in registry.rows():
         for mode, entry in row.passes.items():
             program = passes if mode in registry.REQUIRED_MODES else variants
             assert program[entry].kind == "code", (row.name, entry)
         for v in row.variants:
             assert passes[v.routine].kind == "code", (row.name, v.routine)
-        for table in row.tables:
-            assert passes[table].kind == "data", (row.name, table)
+        declared = [t for t in row.tables if t in passes]
+        assert declared and all(passes[t].kind == "data" for t in declared), (row.name, kernels)
+
+
+def test_every_table_is_declared_by_some_kernel_set():
+    declared = {name for k in registry.KERNEL_SETS for name in load_kernels(k).symbols}
+    for row in registry.rows():
+        assert set(row.tables) <= declared, row.name
+
+
+def test_kernel_sets():
+    assert registry.DEFAULT_KERNELS == "tuned" and set(registry.KERNEL_SETS) == {"tuned",
+                                                                                  "first"}
+    assert registry.kernel_set("First") is registry.KERNEL_SETS["first"]
+    with pytest.raises(PentsimError, match="unknown kernel set 'fast'"):
+        registry.kernel_set("fast")
 
 
 @pytest.mark.parametrize("change,message", [

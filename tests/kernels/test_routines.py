@@ -3,7 +3,7 @@
 Scanline lengths 4..220 (the article's 4, 10, 20, 40, ... 220, rounded up to quads),
 octave counts 1..5, coordinates with offsets of both signs and steps of both signs, and
 inputs outside the documented domains (to exercise every wrap and clamp) must give the
-same words, bit for bit.
+same words, bit for bit. Every test runs on both kernel sets (tuned and as first written).
 """
 
 from __future__ import annotations
@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pentsim.kernels import registry
+from pentsim.kernels.harness import KernelMachine, load_kernels
 from pentsim.kernels.tables import tables
 from pentsim.reference import noise, perspective
 from pentsim.reference import textures as tx
@@ -18,6 +20,12 @@ from pentsim.reference import textures as tx
 ONE = 1 << 22
 LENGTHS = (4, 10, 20, 40, 60, 80, 100, 140, 180, 220)
 T = tables("565")
+
+
+@pytest.fixture(scope="module", params=sorted(registry.KERNEL_SETS))
+def km(request) -> KernelMachine:
+    """A 565 machine of each kernel set (this module's tests run on both)."""
+    return KernelMachine("565", load_kernels(request.param))
 
 
 def _fixed(x: float) -> int:

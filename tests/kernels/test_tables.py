@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from pentsim.kernels import tables as tab
+from pentsim.masm.layout import assemble_text
 from pentsim.render.image import channels
 
 
@@ -65,3 +66,22 @@ def test_tables_are_cached_and_complete():
                                 "perm", "gradTable"}
     with pytest.raises(ValueError):
         tab.tables("888")
+
+
+def _program(text: str):
+    return assemble_text(".586\n.MODEL FLAT\n.DATA\n" + text + "\n.CODE\nf PROC\nret\n"
+                         "f ENDP\nEND\n")
+
+
+def test_images_follow_the_declarations():
+    """A table declared DD gets its values zero-extended to dwords, DW keeps words; a
+    symbol the program does not declare is not written."""
+    t = tab.tables("565")
+    images = t.images(_program("MarbleTable DD 5000 DUP(0)\ngrayTable DW 512 DUP(0)"))
+    assert set(images) == {"MarbleTable", "grayTable"}
+    assert images["MarbleTable"].dtype == np.uint32 and images["grayTable"].dtype == np.uint16
+    np.testing.assert_array_equal(images["MarbleTable"], t.marble.astype(np.int64))
+    with pytest.raises(ValueError, match="holds 20 bytes"):
+        t.images(_program("MarbleTable DD 5 DUP(0)"))
+    with pytest.raises(ValueError, match="1-byte entries"):
+        t.images(_program("grayTable DB 512 DUP(0)"))

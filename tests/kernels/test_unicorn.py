@@ -4,7 +4,7 @@ registers, every data segment and the stack after each call, for every pass and 
 This checks the simulator's semantics on these listings (the twins check the listings'
 arithmetic). The screen and Z-buffer rows live at the bottom of the stack region, which
 both machines map, so the comparison of the stack covers them. Inputs stay in each entry's
-documented domain (passes.asm, simd_*.asm headers).
+documented domain (passes.asm, simd_*.asm headers). Both kernel sets (tuned, first).
 """
 
 from __future__ import annotations
@@ -14,7 +14,8 @@ import pytest
 
 from pentsim.exec.machine import STACK_SIZE, STACK_TOP
 from pentsim.isa.registers import GPR32
-from pentsim.kernels.harness import load_passes
+from pentsim.kernels import registry
+from pentsim.kernels.harness import load_kernels
 from pentsim.kernels.tables import tables
 from tests.oracle.jit import IS_X86_64, SKIP_REASON
 from tests.oracle.unicorn_run import assert_agrees_with_unicorn
@@ -35,9 +36,9 @@ def _coord(rng, spread: float) -> int:
     return int(round(rng.uniform(-spread, spread) * (1 << 22)))
 
 
-def _inputs(rng, entry: str) -> tuple[dict, list[int]]:
+def _inputs(rng, entry: str, program) -> tuple[dict, list[int]]:
     fmt = "565" if rng.random() < 0.5 else "555"
-    memory = {name: data.tobytes() for name, data in tables(fmt).symbols().items()}
+    memory = {name: data.tobytes() for name, data in tables(fmt).images(program).items()}
     n = int(rng.integers(0, 65))
     zbuffer = rng.random() < 0.5
     memory |= {"z_buffer": _dword(ZROW if zbuffer else 0),
@@ -54,12 +55,13 @@ def _inputs(rng, entry: str) -> tuple[dict, list[int]]:
     return memory, args
 
 
+@pytest.mark.parametrize("kernels", sorted(registry.KERNEL_SETS))
 @pytest.mark.parametrize("entry", PLAIN + PERSPECTIVE)
-def test_pass_agrees_with_unicorn(entry):
-    program = load_passes()
+def test_pass_agrees_with_unicorn(entry, kernels):
+    program = load_kernels(kernels)
     rng = np.random.default_rng(sum(map(ord, entry)))
     for case in range(CASES):
-        memory, args = _inputs(rng, entry)
+        memory, args = _inputs(rng, entry, program)
         regs = {n: int(rng.integers(0, 1 << 32)) for n in GPR32 if n != "esp"}
-        where = f"{entry} case {case}: args {args}"
+        where = f"{entry} ({kernels}) case {case}: args {args}"
         assert_agrees_with_unicorn(program, entry, regs, memory, args, where)

@@ -232,7 +232,7 @@ def _unicorn_inputs(rng, entry: str, program) -> tuple[dict, list[int]]:
     base = STACK_TOP - STACK_SIZE + 0x100  # screen and parameters at the stack's bottom
     screen, block = base, base + 0x400
     fmt = "565" if rng.random() < 0.5 else "555"
-    memory = {name: data.tobytes() for name, data in tables(fmt).symbols().items()}
+    memory = {name: data.tobytes() for name, data in tables(fmt).images(program).items()}
     memory[screen] = rng.integers(0, 1 << 16, 300, dtype=np.uint16).tobytes()
     octaves, linear = int(rng.integers(1, 6)), int(rng.integers(0, 2))
     if "Divide" in entry or entry == "perspDivide":

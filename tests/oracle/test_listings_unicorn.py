@@ -58,6 +58,11 @@ def _any_float_bits(rng) -> int:
     return int(rng.integers(0, 1 << 32))
 
 
+
+def _perspective_inputs(r) -> tuple[dict, tuple]:
+    return ({k: _dword(r.integers(0, 1 << 32)) for k in ("u", "v", "du", "dv", "ddu", "ddv")}
+            | {"n_iter": _dword(r.integers(1, 65))}, ())
+
 # entry -> (file, inputs(rng) -> (memory, args))
 LISTINGS = {
     "zbuf_part1": ("asm/article/zbuf_part1.asm",
@@ -82,15 +87,15 @@ LISTINGS = {
                        lambda r: ({"ftol_in": _dword(_float_bits(r))}, ())),
     "_fast_ftol": ("asm/article/fast_ftol.asm", lambda r: ({}, (_float_bits(r),))),
     "_c_ftol": ("asm/kernels/c_ftol.asm", lambda r: ({}, (_float_bits(r),))),
-    "perspective_setup": ("asm/kernels/perspective_setup.asm",
-                          lambda r: ({k: _dword(r.integers(0, 1 << 32))
-                                      for k in ("u", "v", "du", "dv", "ddu", "ddv")}
-                                     | {"n_iter": _dword(r.integers(1, 65))}, ())),
+    "perspective_setup": ("asm/kernels/perspective_setup.asm", _perspective_inputs),
+    "perspective_setup (first)": ("asm/kernels/first/perspective_setup.asm",
+                                  _perspective_inputs),
 }
 
 
 # Programs with their own unicorn comparison, and modules INCLUDEd by one (no END).
 COVERED_ELSEWHERE = {"asm/kernels/passes.asm": "tests/kernels/test_unicorn.py",
+                     "asm/kernels/first/passes.asm": "tests/kernels/test_unicorn.py",
                      "asm/kernels/variants/variants.asm": "tests/kernels/test_variants.py"}
 
 
@@ -128,4 +133,4 @@ def test_listing_agrees_with_unicorn(entry):
         memory, args = inputs(rng)
         regs = {n: int(rng.integers(0, 1 << 32)) for n in GPR32 if n != "esp"}
         where = f"{entry} case {case}: inputs {memory} args {args} regs {regs}"
-        assert_agrees_with_unicorn(program, entry, regs, memory, args, where)
+        assert_agrees_with_unicorn(program, entry.split()[0], regs, memory, args, where)
