@@ -54,17 +54,31 @@ def listing(program: Program, only: str | None = None) -> str:
     return "\n".join([header] + [r[2] for r in rows]) + "\n"
 
 
-def includers(fragment: str | Path) -> list[Path]:
-    """The .asm files below the fragment's folder (and its parent) that INCLUDE it: the
-    INCLUDE must name this very file (relative to the including file), not another file
-    of the same name in another folder."""
+def includers(fragment: str | Path, _seen: tuple[Path, ...] = ()) -> list[Path]:
+    """The .asm files below the fragment's folder (and its parent) that INCLUDE it, directly
+    or through other fragments: the INCLUDE must name this very file (relative to the
+    including file), not another file of the same name in another folder."""
     path = Path(fragment)
+    target = path.resolve()
+    found: list[Path] = []
+    for candidate in _including(path, target, "*.asm"):
+        if candidate not in found:
+            found.append(candidate)
+    if not found:
+        for inc in _including(path, target, "*.inc"):
+            if inc.resolve() not in _seen:
+                found += [f for f in includers(inc, (*_seen, target)) if f not in found]
+    return found
+
+
+def _including(path: Path, target: Path, glob: str) -> list[Path]:
+    """The files matching `glob` below the fragment's folder and its parent whose INCLUDE
+    lines name `target`."""
     pattern = re.compile(rf"^\s*INCLUDE\s+(\S*[/\\])?{re.escape(path.name)}\s*(;.*)?$",
                          re.IGNORECASE | re.MULTILINE)
-    target = path.resolve()
-    found = []
+    out = []
     for folder in dict.fromkeys((path.parent, path.parent.parent)):
-        for candidate in sorted(folder.rglob("*.asm")):
+        for candidate in sorted(folder.rglob(glob)):
             try:
                 text = candidate.read_text(encoding="latin-1")
             except OSError:
@@ -72,9 +86,9 @@ def includers(fragment: str | Path) -> list[Path]:
             names = (m.group(0).split(None, 1)[1].split(";")[0].strip()
                      for m in pattern.finditer(text))
             if any((candidate.parent / n.replace("\\", "/")).resolve() == target
-                   for n in names) and candidate not in found:
-                found.append(candidate)
-    return found
+                   for n in names) and candidate not in out:
+                out.append(candidate)
+    return out
 
 
 def _where(loc) -> str:

@@ -43,6 +43,17 @@ MUTANTS = {
                              "        nop", "wood"),
     "marble turbulence x12": ("first", "simd_marble.asm", "marble5     DQ  0005000500050005h",
                               "marble5     DQ  0006000600060006h", "marble"),
+    # the tuned kernels' own constructs
+    "tuned: marble u at half the frequency": ("tuned", "simd_marble.asm",
+                                              "        psrld mm5, 20\n        mov   ebx",
+                                              "        psrld mm5, 21\n        mov   ebx",
+                                              "marble"),
+    "tuned: marble turbulence x12": ("tuned", "simd_marble.asm",
+                                     "marble5     DQ  0005000500050005h",
+                                     "marble5     DQ  0006000600060006h", "marble"),
+    "tuned: the last group's colours": ("tuned", "simd_marble.asm",
+                                        "        mov   [esi-4], ecx\nmb_done:",
+                                        "        nop\nmb_done:", "marble"),
 }
 SCENE["wood linear"] = Scene("wood", 24, 6, variant="linear")
 
