@@ -185,7 +185,7 @@ register(Texture(
      Variant("sqrt", "SIMD_Wood_Sqrt", (0,), "sqrt radius")),
     {FLAT: "woodPassMMX", PERSPECTIVE: "woodPassPerspMMX", EVERY: "woodPassEveryMMX",
      DIVIDE: "woodPassDivideMMX"},
-    COORDS, ("woodTable", "sqrtTable"), twins.wood, twins.wood_ideal,
+    COORDS, ("woodTable", "sqrtTable", "sqrt10Table"), twins.wood, twins.wood_ideal,
     view_texels=2.0, clocked=True))  # about 14 rings from the centre to a corner
 register(Texture(
     "marble", (Variant("", "SIMD_Marble"),),

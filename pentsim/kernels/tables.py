@@ -79,6 +79,13 @@ def sqrt_table() -> np.ndarray:
     return np.floor(np.sqrt(i * 1024.0)).astype(np.uint16)
 
 
+def sqrt10_table(sqrt: np.ndarray) -> np.ndarray:
+    """sqrt10Table[q] = 10 (sqrtTable[q] mod 1024): the tuned SIMD_Wood_Sqrt's radius
+    term of the wood index, 10 R with R wrapped (asm/kernels/simd_wood.asm), folded into
+    the table it reads anyway (uint16: at most 10230)."""
+    return (10 * (sqrt.astype(np.int64) & 0x3FF)).astype(np.uint16)
+
+
 def smoothstep(a: float, b: float, x: np.ndarray) -> np.ndarray:
     """RenderMan's smoothstep: 0 below a, 1 from b on, 3t^2 - 2t^3 between."""
     t = np.clip((x - a) / (b - a), 0.0, 1.0)
@@ -174,7 +181,8 @@ class Tables:
     def symbols(self) -> dict[str, np.ndarray]:
         """Data symbol of the asm -> the array the harness writes there (its values; the
         layout in memory is the listing's, see `images`)."""
-        return {"sqrtTable": self.sqrt, "woodTable": self.wood, "MarbleTable": self.marble,
+        return {"sqrtTable": self.sqrt, "sqrt10Table": sqrt10_table(self.sqrt),
+                "woodTable": self.wood, "MarbleTable": self.marble,
                 "grayTable": self.gray, "perm": self.perm, "gradTable": self.grad}
 
     def images(self, program: Program) -> dict[str, np.ndarray]:

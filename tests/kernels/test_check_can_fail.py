@@ -51,6 +51,10 @@ MUTANTS = {
     "tuned: marble turbulence x12": ("tuned", "simd_marble.asm",
                                      "marble5     DQ  0005000500050005h",
                                      "marble5     DQ  0006000600060006h", "marble"),
+    "tuned: sqrt wood 16 T": ("tuned", "simd_wood.asm", "wood15Even  DQ  0000000F0000000Fh",
+                              "wood15Even  DQ  0000001000000010h", "wood"),
+    "tuned: linear wood 11 R": ("tuned", "simd_wood.asm", "wood10x15   DQ  000A000F000A000Fh",
+                                "wood10x15   DQ  000B000F000B000Fh", "wood linear"),
     "tuned: the last group's colours": ("tuned", "simd_marble.asm",
                                         "        mov   [esi-4], ecx\nmb_done:",
                                         "        nop\nmb_done:", "marble"),
@@ -60,7 +64,7 @@ SCENE["wood linear"] = Scene("wood", 24, 6, variant="linear")
 
 CORRUPTION = {"perm": 7, "gradTable": 0x01000100}  # else the lowest bit
 TABLE_SCENE = {"woodTable": Scene("wood", 24, 6), "sqrtTable": Scene("wood", 24, 6),
-               "MarbleTable": Scene("marble", 24, 6),
+               "sqrt10Table": Scene("wood", 24, 6), "MarbleTable": Scene("marble", 24, 6),
                "grayTable": Scene("noise", 24, 6), "gradTable": Scene("fbm", 24, 6),
                "perm": Scene("fbm", 24, 6)}
 

@@ -3,6 +3,8 @@ lattice layouts the asm indexes without masking."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -62,10 +64,16 @@ def test_lattice():
 def test_tables_are_cached_and_complete():
     t = tab.tables("555")
     assert t is tab.tables("555")
-    assert set(t.symbols()) == {"sqrtTable", "woodTable", "MarbleTable", "grayTable",
-                                "perm", "gradTable"}
+    assert set(t.symbols()) == {"sqrtTable", "sqrt10Table", "woodTable", "MarbleTable",
+                                "grayTable", "perm", "gradTable"}
     with pytest.raises(ValueError):
         tab.tables("888")
+
+
+def test_sqrt10_is_ten_times_the_wrapped_radius():
+    """sqrt10Table[q] = 10 (floor(sqrt(q << 10)) mod 1024), from math.isqrt (exact)."""
+    want = [10 * (math.isqrt(q << 10) & 0x3FF) for q in range(tab.SQRT_ENTRIES)]
+    np.testing.assert_array_equal(tab.tables("565").symbols()["sqrt10Table"], want)
 
 
 def _program(text: str):
