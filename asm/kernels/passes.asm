@@ -39,12 +39,17 @@
 ; Z-buffer  scanlineOut copies with memcpy16 while z_buffer = 0. With z_buffer <> 0 it
 ;       merges turbulenceBuf into the screen through the article's Z-buffer integration
 ;       template instead: Section #1 from z_start, dz (16.16), Section #2 for each group
-;       of four pixels, Sections #3/#4 for the one to three end pixels (INCLUDEd from
-;       asm/article/, unchanged). The caller sets z_buffer (-> the scanline's Z words),
-;       z_start and dz before each pass; the template advances z_buffer.
-; Tables  written by the harness before the first call (pentsim/kernels/tables.py):
-;       perm, gradTable (simd_octave.asm), sqrtTable, woodTable (simd_wood.asm),
-;       MarbleTable (simd_marble.asm), grayTable (simd_gray.asm).
+;       of four pixels, Sections #3/#4 for the one to three end pixels. Sections #1, #3 and
+;       #4 are INCLUDEd from asm/article/ as printed; Section #2 is the tuned form
+;       (zbuf_section2_tuned.inc: Z, its step and the Z-buffer pointer kept in registers
+;       across the groups, the same bits; asm/kernels/first/passes.asm INCLUDEs the printed
+;       one). The caller sets z_buffer (-> the scanline's Z words), z_start and dz before
+;       each pass; the template advances z_buffer and leaves low_z, high_z as printed.
+; TUNED  this file and the modules it INCLUDEs are the tuned kernels; asm/kernels/first/
+;       holds them as first written (same entries, arguments and pixels).
+; Tables  written by the harness before the first call, laid out as each module declares
+;       them (pentsim/kernels/tables.py): perm, gradTable (simd_octave.asm), sqrt10Table,
+;       woodTable (simd_wood.asm), MarbleTable (simd_marble.asm), grayTable (simd_gray.asm).
 ; Registers  every entry preserves EBX, ESI, EDI, EBP; passes end with EMMS; the helpers
 ;       leave the MMX state to their caller.
 
@@ -420,7 +425,7 @@ memcpy16 ENDP
 ; scanlineOut(screen_buffer, Num_Pix) -- the last statement of a pass: the Num_Pix words
 ; of turbulenceBuf to the screen, by memcpy16, or through the article's Z-buffer template
 ; when z_buffer <> 0 (see the header). Reads up to three words of turbulenceBuf past
-; Num_Pix (within alignPixNum). Clobbers EAX, ECX, EDX, MM0-MM4.
+; Num_Pix (within alignPixNum). Clobbers EAX, ECX, EDX, MM0-MM7.
 scanlineOut PROC NEAR
         push  ebx
         push  esi
@@ -438,19 +443,28 @@ so_zbuf:
 ; PMMX-BEGIN zbuf_section1
 INCLUDE ../article/zbuf_section1.inc
 ; PMMX-END
-        mov   ebx, OFFSET turbulenceBuf ; EBX = the colours of the current group
         mov   ecx, [esp+20]
-        shr   ecx, 2                    ; ECX = groups of four (the template leaves ECX)
+        mov   esi, z_buffer
+        shr   ecx, 2                    ; groups of four
+        mov   ebx, OFFSET turbulenceBuf ; EBX = the colours
+        lea   ecx, [ecx*8]              ; ECX = their bytes
+        movq  mm5, mm2                  ; MM5 = z_inc, MM6 = low_z, MM7 = high_z (section
+        movq  mm6, low_z                ; #1 leaves MM0 = high_z, MM2 = z_inc)
+        movq  mm7, mm0
+        add   ebx, ecx                  ; EBX, EDI, ESI = the ends of the groups
+        add   edi, ecx
+        add   esi, ecx
+        xor   eax, eax
+        sub   eax, ecx                  ; EAX = -8 x groups
         jz    so_tail
 so_group:
-        movq  mm1, [ebx]                ; MM1 = the group's four colours
 ; PMMX-BEGIN zbuf_section2
-INCLUDE ../article/zbuf_section2.inc
+INCLUDE zbuf_section2_tuned.inc
 ; PMMX-END
-        add   edi, 8
-        add   ebx, 8
-        dec   ecx
         jnz   so_group
+        movq  low_z, mm6                ; the state the printed section #2 leaves
+        movq  high_z, mm7               ; (section #3 reads low_z and z_buffer)
+        mov   z_buffer, esi
 so_tail:
         mov   edx, [esp+20]
         and   edx, 3                    ; EDX = end pixels (section #4's counter)

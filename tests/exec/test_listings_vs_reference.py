@@ -50,14 +50,18 @@ def test_whole_scanline(case):
     assert np.array_equal(got_zbuf[outside], zbuf[outside])
 
 
+@pytest.mark.parametrize("listing", ["asm/article/zbuf_part2.asm",
+                                     "asm/kernels/zbuf_part2_tuned.asm"])
 @pytest.mark.parametrize("case", range(20))
-def test_section2_groups(case):
+def test_section2_groups(case, listing):
+    """The printed section #2 and the tuned one (asm/kernels/zbuf_section2_tuned.inc)
+    against the reference: screen, Z-buffer and the Z state they leave."""
     groups, x0 = int(rng.integers(0, 65)), int(rng.integers(0, 4))
     low_z, high_z, z_inc = (int(x) for x in rng.integers(0, 1 << 63, 3, dtype=np.uint64))
     colors = rng.integers(0, 1 << 16, 256, dtype=np.uint16)
     screen = rng.integers(0, 1 << 16, 260, dtype=np.uint16)
     zbuf = rng.integers(-(1 << 15), 1 << 15, 260, dtype=np.int16)
-    run = _run("asm/article/zbuf_part2.asm", n_groups=groups, x0=x0, colors=colors,
+    run = _run(listing, n_groups=groups, x0=x0, colors=colors,
                screen=screen, zbuf=zbuf, low_z=struct.pack("<Q", low_z),
                high_z=struct.pack("<Q", high_z), z_inc=struct.pack("<Q", z_inc))
     scr, zb = screen.copy(), zbuf.copy()
@@ -68,6 +72,9 @@ def test_section2_groups(case):
     assert np.array_equal(run.array("screen", np.uint16), scr)
     assert np.array_equal(run.array("zbuf", np.int16), zb)
     assert int(run.array("low_z", np.uint64)[0]) == low_z
+    assert int(run.array("high_z", np.uint64)[0]) == high_z
+    z_buffer = run.array("z_buffer", np.uint32)[0]
+    assert z_buffer == run.machine.address("zbuf") + 2 * x0 + 8 * groups
 
 
 @pytest.mark.parametrize("case", range(30))

@@ -59,6 +59,12 @@ def _any_float_bits(rng) -> int:
 
 
 
+def _part2_inputs(r) -> tuple[dict, tuple]:
+    return ({"low_z": _qword(r), "high_z": _qword(r), "z_inc": _qword(r),
+             "n_groups": _dword(r.integers(0, 65)), "x0": _dword(r.integers(0, 4)),
+             "colors": _words(r, 256), "screen": _words(r, 260), "zbuf": _words(r, 260)}, ())
+
+
 def _perspective_inputs(r) -> tuple[dict, tuple]:
     return ({k: _dword(r.integers(0, 1 << 32)) for k in ("u", "v", "du", "dv", "ddu", "ddv")}
             | {"n_iter": _dword(r.integers(1, 65))}, ())
@@ -68,11 +74,8 @@ LISTINGS = {
     "zbuf_part1": ("asm/article/zbuf_part1.asm",
                    lambda r: ({"z_start": _dword(r.integers(0, 1 << 32)),
                                "dz": _dword(r.integers(0, 1 << 32))}, ())),
-    "zbuf_part2": ("asm/article/zbuf_part2.asm",
-                   lambda r: ({"low_z": _qword(r), "high_z": _qword(r), "z_inc": _qword(r),
-                               "n_groups": _dword(r.integers(0, 65)),
-                               "x0": _dword(r.integers(0, 4)), "colors": _words(r, 256),
-                               "screen": _words(r, 260), "zbuf": _words(r, 260)}, ())),
+    "zbuf_part2": ("asm/article/zbuf_part2.asm", _part2_inputs),
+    "zbuf_part2 (tuned)": ("asm/kernels/zbuf_part2_tuned.asm", _part2_inputs),
     "zbuf_part34": ("asm/article/zbuf_part34.asm",
                     lambda r: ({"low_z": _qword(r), "n_end": _dword(r.integers(0, 4)),
                                 "x0": _dword(r.integers(0, 4)), "colors": _words(r, 4),

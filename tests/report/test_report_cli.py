@@ -22,6 +22,8 @@ LISTINGS = {
     "asm/article/zbuf_scanline.asm": [],
     "asm/kernels/c_ftol.asm": ["--arg", "0x40600000"],
     "asm/kernels/perspective_setup.asm": [],
+    "asm/kernels/first/perspective_setup.asm": [],
+    "asm/kernels/zbuf_part2_tuned.asm": [],
 }
 
 
