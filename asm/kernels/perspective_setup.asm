@@ -18,8 +18,15 @@
 ;
 ; Registers (the article's diagrams reuse MM0/MM1 for each pair; all six live at once
 ; here): MM0 = U, MM1 = V, MM2 = DU, MM3 = DV, MM4 = DDU, MM5 = DDV; MM6 and MM7 are
-; scratch during set-up (the pixel-1 half before PUNPCKLDQ). The set-up arithmetic is
-; done in EAX..EDX with ADD/SHL, so like PADDD it wraps mod 2^32.
+; scratch during set-up.
+;
+; TUNED (asm/kernels/first/perspective_setup.asm is the set-up as first written: the same
+; values, computed in EAX..EDX and moved into MMX with ten MOVD r32 -> mm, which issue
+; only in U and never pair with an integer instruction). Here U and V are computed side by
+; side in the two dwords of MMX registers, | v | u | + | dv | du | ..., straight from the
+; variables (u, v / du, dv / ddu, ddv are adjacent, 8-aligned qwords), with PADDD and
+; one PSLLD (all mod 2^32, as the integer ADDs were), then regrouped by coordinate with
+; PUNPCKLDQ/PUNPCKHDQ: 33 instructions that pair with each other, no integer registers.
 ;
 ; Entry     perspective_setup (NEAR, no arguments; returns with RET)
 ; Inputs    u, v, du, dv, ddu, ddv  DD  10.22 fixed point (signed; 00400000h = 1.0)
@@ -27,9 +34,9 @@
 ;                   article's; 0 would run 2^32 times)
 ; Outputs   uv_out  DQ  per iteration k: uv_out[16k] = U, uv_out[16k+8] = V, the values
 ;                   of that iteration before its update (iteration 0 = the set-up)
-; Registers the caller sets none. Preserves EBX; clobbers EAX, ECX, EDX, MM0-MM7;
+; Registers the caller sets none. Preserves EBX, EDX; clobbers EAX, ECX, MM0-MM7;
 ;           ends with EMMS.
-; Instructions used: MOV ADD SHL DEC JNZ PUSH POP RET MOVD MOVQ PUNPCKLDQ PADDD EMMS.
+; Instructions used: MOV ADD DEC JNZ RET MOVQ PADDD PSLLD PUNPCKLDQ PUNPCKHDQ EMMS.
 ; Report    regions perspective_setup (the set-up) and perspective_loop (the updates).
 
 .586
@@ -54,61 +61,45 @@ n_iter      DD  4
 
 .CODE
 perspective_setup PROC NEAR
-        push  ebx
 ; PMMX-BEGIN perspective_setup
-; ---- U, DU, DDU for pixels 1 and 3 -> MM0, MM2, MM4
-        mov   eax, u                ; EAX = u
-        mov   ebx, du               ; EBX = du
-        mov   ecx, ddu              ; ECX = ddu
-        add   eax, ebx              ; EAX = u + du                      U, pixel 1
-        mov   edx, ecx              ; EDX = ddu
-        add   ebx, ebx              ; EBX = 2du
-        add   edx, edx              ; EDX = 2ddu
-        add   ecx, edx              ; ECX = 3ddu
-        movd  mm6, eax              ; MM6 = | 0 | u + du |
-        add   ecx, ebx              ; ECX = 2du + 3ddu
-        add   ebx, ebx              ; EBX = 4du
-        add   ecx, eax              ; ECX = u + 3du + 3ddu              U, pixel 3
-        add   ebx, edx              ; EBX = 4du + 2ddu
-        movd  mm0, ecx              ; MM0 = | 0 | u + 3du + 3ddu |
-        shl   edx, 2                ; EDX = 8ddu
-        punpckldq mm0, mm6          ; MM0 = | u + du | u + 3du + 3ddu |          = U
-        add   ebx, edx              ; EBX = 4du + 10ddu                 DU, pixel 1
-        movd  mm6, ebx              ; MM6 = | 0 | 4du + 10ddu |
-        add   ebx, edx              ; EBX = 4du + 18ddu                 DU, pixel 3
-        movd  mm2, ebx              ; MM2 = | 0 | 4du + 18ddu |
-        add   edx, edx              ; EDX = 16ddu
-        punpckldq mm2, mm6          ; MM2 = | 4du + 10ddu | 4du + 18ddu |        = DU
-        movd  mm4, edx              ; MM4 = | 0 | 16ddu |
-        punpckldq mm4, mm4          ; MM4 = | 16ddu | 16ddu |                    = DDU
-; ---- V, DV, DDV for pixels 1 and 3 -> MM1, MM3, MM5 (the same steps)
-        mov   eax, v                ; EAX = v
-        mov   ebx, dv               ; EBX = dv
-        mov   ecx, ddv              ; ECX = ddv
-        add   eax, ebx              ; EAX = v + dv                      V, pixel 1
-        mov   edx, ecx              ; EDX = ddv
-        add   ebx, ebx              ; EBX = 2dv
-        add   edx, edx              ; EDX = 2ddv
-        add   ecx, edx              ; ECX = 3ddv
-        movd  mm7, eax              ; MM7 = | 0 | v + dv |
-        add   ecx, ebx              ; ECX = 2dv + 3ddv
-        add   ebx, ebx              ; EBX = 4dv
-        add   ecx, eax              ; ECX = v + 3dv + 3ddv              V, pixel 3
-        add   ebx, edx              ; EBX = 4dv + 2ddv
-        movd  mm1, ecx              ; MM1 = | 0 | v + 3dv + 3ddv |
-        shl   edx, 2                ; EDX = 8ddv
-        punpckldq mm1, mm7          ; MM1 = | v + dv | v + 3dv + 3ddv |          = V
-        add   ebx, edx              ; EBX = 4dv + 10ddv                 DV, pixel 1
-        movd  mm7, ebx              ; MM7 = | 0 | 4dv + 10ddv |
-        add   ebx, edx              ; EBX = 4dv + 18ddv                 DV, pixel 3
-        movd  mm3, ebx              ; MM3 = | 0 | 4dv + 18ddv |
-        add   edx, edx              ; EDX = 16ddv
-        punpckldq mm3, mm7          ; MM3 = | 4dv + 10ddv | 4dv + 18ddv |        = DV
-        movd  mm5, edx              ; MM5 = | 0 | 16ddv |
-        punpckldq mm5, mm5          ; MM5 = | 16ddv | 16ddv |                    = DDV
+; ---- U and V side by side: X = | v | u |, D = | dv | du |, E = | ddv | ddu | (lane 0 = U)
+        movq  mm0, QWORD PTR u          ; MM0 = X
+        movq  mm2, QWORD PTR du         ; MM2 = D
+        movq  mm4, QWORD PTR ddu        ; MM4 = E
+        paddd mm0, mm2                  ; MM0 = X + D                        pixel 1
+        mov   ecx, n_iter               ; ECX = iterations left (the loop's)
+        movq  mm3, mm2
+        mov   eax, OFFSET uv_out        ; EAX = this iteration's output
+        movq  mm5, mm4
+        paddd mm3, mm3                  ; MM3 = 2D
+        paddd mm5, mm5                  ; MM5 = 2E
+        movq  mm1, mm0
+        movq  mm6, mm5
+        paddd mm1, mm3                  ; X + 3D
+        pslld mm6, 2                    ; MM6 = 8E
+        paddd mm1, mm5
+        paddd mm3, mm3                  ; MM3 = 4D
+        paddd mm1, mm4                  ; MM1 = X + 3D + 3E                  pixel 3
+        movq  mm7, mm6
+        paddd mm7, mm5                  ; 10E
+        movq  mm4, mm6
+        paddd mm7, mm3                  ; MM7 = 4D + 10E                     DU, DV pixel 1
+        paddd mm4, mm4                  ; MM4 = 16E                          DDU, DDV
+        movq  mm2, mm7
+        paddd mm2, mm6                  ; MM2 = 4D + 18E                     DU, DV pixel 3
+; ---- regroup by coordinate: pixel 1 in the high dword, pixel 3 in the low one
+        movq  mm6, mm1
+        punpckldq mm1, mm0              ; MM1 = | u1 | u3 |
+        movq  mm3, mm2
+        punpckhdq mm6, mm0              ; MM6 = | v1 | v3 |
+        movq  mm5, mm4
+        punpckldq mm2, mm7              ; MM2 = | du1 | du3 |               = DU
+        movq  mm0, mm1                  ; MM0 = U
+        punpckhdq mm3, mm7              ; MM3 = | dv1 | dv3 |               = DV
+        movq  mm1, mm6                  ; MM1 = V
+        punpckldq mm4, mm4              ; MM4 = | 16ddu | 16ddu |           = DDU
+        punpckhdq mm5, mm5              ; MM5 = | 16ddv | 16ddv |           = DDV
 ; PMMX-END
-        mov   ecx, n_iter           ; ECX = iterations left
-        mov   eax, OFFSET uv_out    ; EAX = this iteration's output
 uv_loop:
 ; PMMX-BEGIN perspective_loop
         movq  [eax], mm0            ; store U (pixels 4k+1 | 4k+3)
@@ -121,7 +112,6 @@ uv_loop:
         dec   ecx
         jnz   uv_loop
 ; PMMX-END
-        pop   ebx
         emms
         ret
 perspective_setup ENDP
