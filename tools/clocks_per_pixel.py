@@ -1,13 +1,19 @@
 """Print the article's per-pixel clock table for the texture routines and passes.
 
-For SIMD_Octave (one octave), SIMD_Wood_Linear, SIMD_Wood_Sqrt, SIMD_Marble and the whole
-wood (linear and sqrt) and marble passes with 1-5 octaves: pairing %, CPI and clocks per
-pixel at each scanline length, measured as the article measured (a first call, from its
-first instruction through its RET, on the full P55C model), with the article's additive
-rule (octave clocks x octaves + texture clocks) beside each measured pass and the
-difference. The measuring is pentsim.kernels.cycles; this is its command line.
+First the article's Table 2 beside ours: SIMD_Octave (one octave), SIMD_Wood_Linear,
+SIMD_Wood_Sqrt and SIMD_Marble, clocks per pixel at each scanline length, the article's
+figure, then ours for each kernel set (tuned, as first written), measured cold (a first
+call, from its first instruction through its RET, as the article measured) and warm (the
+second of two identical calls), each with the ratio ours / article.
 
-    python -m tools.clocks_per_pixel [--lengths 4,10,...] [--warm] [--csv FILE]
+Then the full table for one kernel set (--kernels, default tuned), cold or --warm: for
+the routines and the whole wood (linear and sqrt) and marble passes with 1-5 octaves,
+pairing %, CPI and clocks per pixel, with the article's additive rule (octave clocks x
+octaves + texture clocks) beside each measured pass and the difference. The measuring is
+pentsim.kernels.cycles; this is its command line.
+
+    python -m tools.clocks_per_pixel [--lengths 4,10,...] [--kernels tuned|first] [--warm]
+                                     [--csv FILE]
 """
 
 from __future__ import annotations
@@ -18,7 +24,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from pentsim.kernels import cycles
+from pentsim.kernels import cycles, registry
+from pentsim.kernels.harness import load_kernels
 from pentsim.masm.errors import PentsimError
 
 PROGRESS_AFTER = 1.0  # seconds before the progress line appears
@@ -66,20 +73,31 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m tools.clocks_per_pixel",
         description="Clocks per pixel of the texture routines and passes on the full P55C "
-                    "model, measured the article's way (first call through RET), with its "
-                    "additive rule beside each pass.")
+                    "model beside the article's Table 2 (cold and warm, both kernel sets, "
+                    "with the ratio), then the full table measured the article's way "
+                    "(first call through RET) with its additive rule beside each pass.")
     parser.add_argument("--lengths", default=",".join(map(str, cycles.LENGTHS)),
                         metavar="N,N,...", help="scanline lengths in pixels (default: the "
                         "article's 4,10,20,40,60,80,100,140,180,220)")
+    parser.add_argument("--kernels", default=registry.DEFAULT_KERNELS,
+                        choices=tuple(registry.KERNEL_SETS),
+                        help="the kernel set of the full table (default tuned; the "
+                        "comparison with the article shows both)")
     parser.add_argument("--warm", action="store_true",
-                        help="time the second of two identical calls instead of the first")
+                        help="full table: time the second of two identical calls instead of "
+                        "the first (the comparison shows both)")
     parser.add_argument("--csv", metavar="FILE", help="also write the measurements as CSV")
     args = parser.parse_args(argv)
     progress = _Progress()
     try:
         lengths = _lengths(args.lengths)
-        table = cycles.clocks_table(lengths, warm=args.warm, progress=progress)
+        benches = {k: cycles.ClockBench(load_kernels(k)) for k in registry.KERNEL_SETS}
+        comparison = cycles.article_comparison(lengths, benches=benches, progress=progress)
+        table = cycles.clocks_table(lengths, warm=args.warm, bench=benches[args.kernels],
+                                    progress=progress)
         progress.finish()
+        sys.stdout.write(cycles.format_comparison(comparison) + "\n")
+        sys.stdout.write(f"The full table, {args.kernels} kernels.\n")
         sys.stdout.write(cycles.format_table(table))
         if args.csv:
             try:

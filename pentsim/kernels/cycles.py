@@ -31,7 +31,10 @@ measured pass:
   misses of an octave that inside the pass only the first octave pays).
 
 `clocks_table` does the whole table; `ClockBench` the single measurements, for tests and
-the methods chart. Numbers come from the model alone: nothing here is fitted or tuned.
+the methods chart; `article_comparison` puts the routines, cold and warm, for each kernel
+set, beside the article's Table 2 (`pentsim.kernels.article`). Numbers come from the
+model alone: nothing here is fitted or tuned, and the article's figures are only printed
+beside them.
 """
 
 from __future__ import annotations
@@ -46,7 +49,8 @@ import numpy as np
 
 from pentsim.exec.machine import Machine, Trace
 from pentsim.kernels import registry
-from pentsim.kernels.harness import load_passes
+from pentsim.kernels.article import TABLE2
+from pentsim.kernels.harness import load_kernels, load_passes
 from pentsim.kernels.scene import UV_ONE
 from pentsim.kernels.tables import tables
 from pentsim.masm.errors import PentsimError
@@ -273,16 +277,22 @@ class ClocksTable:
     passes: dict[tuple[str, int], list[RuleRow]] = field(default_factory=dict)  # label, N
 
 
-def clocks_table(lengths: Sequence[int] = LENGTHS, octaves: Sequence[int] = OCTAVES,
-                 warm: bool = False, bench: ClockBench | None = None,
-                 progress: Callable[[int, int, str], None] | None = None) -> ClocksTable:
-    """Measure every routine and pass at every length (see the module docstring)."""
+def checked_lengths(lengths: Sequence[int]) -> tuple[int, ...]:
+    """The scanline lengths to measure, each 1..MAX_LENGTH; a bad one is the user's error."""
     lengths = tuple(int(n) for n in lengths)
     if not lengths:
         raise PentsimError("no scanline lengths to measure")
     for n in lengths:
         if not 1 <= n <= MAX_LENGTH:
             raise PentsimError(f"scanline length {n}: 1..{MAX_LENGTH} pixels")
+    return lengths
+
+
+def clocks_table(lengths: Sequence[int] = LENGTHS, octaves: Sequence[int] = OCTAVES,
+                 warm: bool = False, bench: ClockBench | None = None,
+                 progress: Callable[[int, int, str], None] | None = None) -> ClocksTable:
+    """Measure every routine and pass at every length (see the module docstring)."""
+    lengths = checked_lengths(lengths)
     if any(not 1 <= n <= 10 for n in octaves):
         raise PentsimError("octave counts are 1..10")
     bench = bench or ClockBench()
@@ -403,7 +413,95 @@ def table_csv(table: ClocksTable) -> str:
     return buf.getvalue()
 
 
-__all__ = ["LENGTHS", "LISTING_OCTAVES", "OCTAVES", "SCANLINE", "TEXTURE_ROUTINES",
+# ---- beside the article ------------------------------------------------------------------------
+COMPARED = (OCTAVE, *TEXTURE_ROUTINES)  # the routines of the article's Table 2, in its order
+KERNELS = tuple(registry.KERNEL_SETS)  # tuned, first
+
+
+@dataclass
+class ArticleComparison:
+    """The Table 2 routines measured cold and warm on each kernel set."""
+
+    lengths: tuple[int, ...]
+    kernels: tuple[str, ...]
+    ours: dict[tuple[str, str, bool], list[Measurement]] = field(default_factory=dict)
+
+    def row(self, routine: str, kernels: str, warm: bool) -> list[Measurement]:
+        return self.ours[(routine, kernels, warm)]
+
+
+def article_comparison(lengths: Sequence[int] = LENGTHS, kernels: Sequence[str] = KERNELS,
+                       benches: dict[str, ClockBench] | None = None,
+                       progress: Callable[[int, int, str], None] | None = None
+                       ) -> ArticleComparison:
+    """SIMD_Octave (1 octave) and the texture routines at every length, cold and warm, for
+    each kernel set (`benches`: a ClockBench per set, made here by default)."""
+    lengths = checked_lengths(lengths)
+    for name in kernels:
+        registry.kernel_set(name)
+    benches = benches or {}
+    out = ArticleComparison(lengths, tuple(kernels))
+    total, done = len(COMPARED) * len(kernels) * 2 * len(lengths), 0
+    for name in kernels:
+        bench = benches.get(name) or ClockBench(load_kernels(name))
+        for routine in COMPARED:
+            for warm in (False, True):
+                rows = []
+                for n in lengths:
+                    rows.append(bench.octave(n, 1, warm) if routine == OCTAVE
+                                else bench.texture(routine, n, warm))
+                    done += 1
+                    if progress is not None:
+                        progress(done, total, f"{routine} ({name}), {n} px")
+                out.ours[(routine, name, warm)] = rows
+    return out
+
+
+def format_comparison(cmp: ArticleComparison, options: Options | None = None) -> str:
+    """The article's Table 2 with pentsim's figures (cold and warm, each kernel set) and the
+    ratio pentsim / article under each cell."""
+    opts = options or Options()
+    out = ["The article's Table 2 (P55C, measured with VTune \"when first called and until "
+           "(and including) the ret\",",
+           "SIMD_Octave with one octave) beside pentsim's full "
+           f"{opts.cpu.upper()} model ({opts.core_mhz} MHz, L1 miss {opts.miss_clocks} "
+           "clocks): clocks per pixel.",
+           "cold: a first call (cold caches, empty BTB), as the article measured; warm: the "
+           "second of two",
+           "identical calls. ratio: pentsim / article (below 1: fewer clocks than the "
+           "article's code).",
+           "Kernel sets: " + "; ".join(f"{k}: {registry.kernel_set(k).describe}"
+                                      for k in cmp.kernels) + ".",
+           ""]
+    for routine in COMPARED:
+        article = TABLE2[routine]
+        label = f"{routine} (1 octave)" if routine == OCTAVE else routine
+        out.append(f"{label + ', L =':<{LABEL_WIDTH}}" + "".join(f"{n:>{CELL}}"
+                                                                for n in cmp.lengths))
+        published = [article.at(n) if n in _ARTICLE_LENGTHS else None for n in cmp.lengths]
+        out.append(_line(f"article ({article.pairing_pct:.2f} % paired, CPI {article.cpi})",
+                         [f"{a:.2f}" if a is not None else "-" for a in published]))
+        for name in cmp.kernels:
+            for warm in (False, True):
+                rows = cmp.row(routine, name, warm)
+                out.append(_line(f"{name}, {'warm' if warm else 'cold'}",
+                                 [f"{r.per_pixel:.2f}" for r in rows]))
+                out.append(_line("  ratio", [f"{r.per_pixel / a:.2f}" if a else "-"
+                                             for r, a in zip(rows, published)]))
+        last = cmp.lengths[-1]
+        for name in cmp.kernels:
+            cold, warm_ = cmp.row(routine, name, False)[-1], cmp.row(routine, name, True)[-1]
+            out.append(f"  {name} at L = {last}: {cold.pairing_pct:.1f} % paired, CPI "
+                       f"{cold.cpi:.2f} cold, {warm_.cpi:.2f} warm")
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+_ARTICLE_LENGTHS = frozenset(LENGTHS)
+
+
+__all__ = ["ArticleComparison", "article_comparison", "checked_lengths", "format_comparison",
+           "LENGTHS", "LISTING_OCTAVES", "OCTAVES", "SCANLINE", "TEXTURE_ROUTINES",
            "CallTimer", "ClockBench", "ClocksTable", "Measurement", "RuleRow", "Scanline", "align",
            "clocks_table", "format_table", "measurement", "pass_entry", "pass_label",
            "table_csv", "texture_routine"]

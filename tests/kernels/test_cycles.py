@@ -14,6 +14,8 @@ way it is measured implies, never a clock count copied from the model.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -151,3 +153,40 @@ def test_scanline_stays_in_the_sqrt_woods_exact_domain():
     u = (np.int64(s.u) - 2**32 * (s.u >= 2**31) + p * s.du) / 2**22
     v = (np.int64(s.v) + p * s.dv) / 2**22
     assert (u * u + v * v).max() < 8
+
+
+def test_the_comparison_puts_the_article_beside_both_kernel_sets(bench):
+    """Each routine's block holds the article's published figure for every length (typed
+    here from the article's Table 2, not read from pentsim.kernels.article), our cold and
+    warm measurements for each kernel set, and their ratio to the article's."""
+    published = {"SIMD_Octave": (39.50, 31.18), "SIMD_Wood_Linear": (17.00, 10.03),
+                 "SIMD_Wood_Sqrt": (21.25, 14.05), "SIMD_Marble": (11.25, 6.30)}
+    cmp = cycles.article_comparison((4, 40), benches={"tuned": bench})
+    assert set(cmp.kernels) == {"tuned", "first"}
+    text = cycles.format_comparison(cmp)
+    for routine, figures in published.items():
+        start = next(m.start() for m in re.finditer(rf"^{routine}\b.*, L =", text, re.M))
+        block = text[start:].split("\n\n")[0]
+        assert " ".join(f"{f:.2f}" for f in figures) in " ".join(block.split())
+        for name in cmp.kernels:
+            for warm in (False, True):
+                rows = cmp.row(routine, name, warm)
+                ours = [f"{r.per_pixel:.2f}" for r in rows]
+                ratios = [f"{r.per_pixel / f:.2f}" for r, f in zip(rows, figures)]
+                lines = block.splitlines()
+                k = next(i for i, line in enumerate(lines)
+                         if line.split()[:2] == [f"{name},", "warm" if warm else "cold"])
+                assert lines[k].split()[2:] == ours and lines[k + 1].split()[1:] == ratios
+
+
+def test_the_article_tables_hold_what_was_published():
+    from pentsim.kernels import article
+
+    assert article.TABLE2_LENGTHS == cycles.LENGTHS == (4, 10, 20, 40, 60, 80, 100, 140, 180,
+                                                        220)
+    assert set(article.TABLE2) == set(cycles.COMPARED)
+    assert all(len(r.per_pixel) == len(cycles.LENGTHS) for r in article.TABLE2.values())
+    assert article.TABLE2["SIMD_Marble"].at(220) == 5.85
+    part2 = article.TABLE1["Z-buffering integration, part II"]
+    assert (part2.pairing_pct, part2.cpi, part2.clocks) == (92.86, 1.21, 34)
+    assert round(part2.instructions) == 28  # 34 clocks at CPI 1.21
