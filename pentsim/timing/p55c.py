@@ -1,16 +1,15 @@
 """The P55C (and P54C) U/V pipe model over a Trace: pairing, stalls, clocks, and reasons.
 
-In-order, two pipes in lockstep (timing reference §2.1): each issue slot takes the next
-instruction for U and, when every pairing rule allows, the one after it for V; the slot
-starts when its instructions are decoded, their operands are ready and nothing else blocks
-them, and it lasts as long as its slower half (or the imperfect-pairing matrix says). The
-rules are methods named after `options.RULES`; each checks `self.on[name]` so that any
-one can be switched off for ablation.
+In-order, two pipes in lockstep (docs/timing-rules.md#the-issue-model): each issue slot
+takes the next instruction for U and, when every pairing rule allows, the one after it for
+V; the slot starts when its instructions are decoded, their operands are ready and nothing
+else blocks them, and it lasts as long as its slower half (or the imperfect-pairing matrix
+says). The rules are methods named after `options.RULES`; each checks `self.on[name]` so
+that any one can be switched off for ablation.
 
 Not modelled (the reference gives no usable rule, or the listings do not need it): the L2
 cache and DRAM pages (every miss costs `miss_clocks`), self-modifying code, segment loads,
-interrupts, the P54C BTB's tagging by the preceding pair, close-jump BTB aliasing, and
-string instructions (pentsim does not execute them).
+interrupts, the P54C BTB's tagging by the preceding pair, and close-jump BTB aliasing.
 """
 
 from __future__ import annotations
@@ -21,6 +20,7 @@ from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
 from pentsim.timing.cache import Cache
 from pentsim.timing.classes import timing_class
+from pentsim.timing.operands import ZERO
 from pentsim.timing.options import RULES, Options
 from pentsim.timing.static import StaticInfo, static_table
 from pentsim.timing.timeline import Stall, Timeline
@@ -31,7 +31,7 @@ _MEM_CLASS = {"none": 0, "mov": 0, "rm": 1, "rmw": 2}
 _FXCH_PARTNERS = {"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
                   "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
                   "fdivrp"}
-_CONDITIONAL = {"jcc", "loop", "jecxz"}
+_CONDITIONAL = {"jcc", "loop", "loopcc", "jecxz"}
 _UNKNOWN = object()  # not yet in the pair-decision cache
 _FDIV = frozenset({"fdiv", "fdivr", "fdivp", "fdivrp"})
 _PRECISION = {0: 24, 1: 64, 2: 53, 3: 64}  # x87 PC field -> significand bits (01 reserved)
@@ -51,6 +51,20 @@ def _aligned(address: int, size: int) -> bool:
     return address % (4 if size in (4, 6) else 8) == 0
 
 
+def _string_bank_conflicts(mnemonic: str, accesses: tuple) -> int:
+    """Iterations of REP MOVS / REP CMPS that hit one cache bank twice in a clock [A00
+    §26.3]: MOVS reads the next element while it writes this one, a conflict when
+    (ESI + size - EDI) is divisible by 32; CMPS reads both in one clock, a conflict when
+    bits 2-4 of ESI and EDI match."""
+    reads = [a for a, _, write in accesses if not write] if mnemonic.startswith("movs") else \
+        [a for a, _, _ in accesses[0::2]]
+    others = [a for a, _, write in accesses if write] if mnemonic.startswith("movs") else \
+        [a for a, _, _ in accesses[1::2]]
+    if mnemonic.startswith("movs"):
+        return sum(1 for nxt, dst in zip(reads[1:], others) if (nxt - dst) % 32 == 0)
+    return sum(1 for src, dst in zip(reads, others) if (src >> 2) & 7 == (dst >> 2) & 7)
+
+
 class P55CModel:
     """The full model. Caches, BTB and decode state persist across `run` calls (warm runs)."""
 
@@ -64,7 +78,9 @@ class P55CModel:
             raise PentsimError(f"the {cpu.name.upper()} has no MMX instructions; use a CPU "
                                "with MMX (--cpu p55c)")
         self.info = static_table(program, self.opt)
-        self.fifo = cpu.decoder.fifo  # decoded instructions waiting for issue [A00 §12]
+        self.fifo = cpu.decoder.window  # decoded instructions waiting for issue [A00 §12]
+        self.slot_decoder = cpu.decoder.unit == "slot"
+        self.refill = 1 + cpu.decoder.queue_clocks if self.slot_decoder else 0
         self.dcache = Cache(cpu.dcache.size, cpu.dcache.ways)
         self.icache = Cache(cpu.icache.size, cpu.icache.ways)
         self.predictor = cpu.predictor()
@@ -81,7 +97,7 @@ class P55CModel:
         self.fdiv_classes: dict = {}
         self.duration_cache: dict[tuple[int, int], int] = {}
         # registers each instruction writes -> whether as a stack op (no AGI on ESP after it)
-        self.written = [{reg: s.stack_writer and reg == "esp" for reg in s.writes}
+        self.written = [{reg: reg in s.agi_free for reg in s.writes}
                         for s in self.info]
 
     # ---- the run ----------------------------------------------------------------------
@@ -107,6 +123,8 @@ class P55CModel:
                 members = [k]
                 issue_clock, stalls = self._start(members, steps)
                 duration = self.cost[ui]
+                if duration < 0:  # the clocks depend on the run (REP count, bits, leaf)
+                    duration = self._dynamic_clocks(info[ui], k, steps)
                 self._commit(members, steps, issue_clock, duration)
                 append((k, info[ui].instr, "U", issue_clock, duration, None,
                         tuple(stalls[0]) if stalls[0] else (),
@@ -129,6 +147,7 @@ class P55CModel:
         self.clock = 0  # earliest start of the next slot
         self.precision = _PRECISION[(trace.start_cw >> 8) & 3]  # x87 PC: FDIV's clocks
         self.cw_loads = trace.cw_loads  # step -> control word its FLDCW loaded
+        self.notes = trace.notes  # step -> operand facts (timing/operands.py)
         # register -> (clock its value is ready, line of its writer): the end of its slot
         self.ready: dict[str, tuple[int, int]] = {}
         # the registers whose value is ready later than that (MMX multiply results)
@@ -140,15 +159,17 @@ class P55CModel:
         self.last_fmul = -10
         self.last_fp_end = -10  # the clock after the last FP instruction (FNSTSW's wait)
         self.multiplier_free = 0  # integer MUL/IMUL may start (after FDIV/FSQRT)
+        self.divider_free = 0  # the next FDIV/FSQRT may start
         self.top = 0
         self.after_emms = False
         self.last_mode = ""  # "mmx" or "x87": the family of the last such instruction
         self.write_buffers = [0] * self.cpu.write_buffers
-        self.dec_clock = 0  # the decoder's current clock
+        self.dec_clock = -self.refill  # the decoder's clock (a slot decoder's stages are full)
         self.dec_used = 0  # instructions decoded in it
         self.issued: list[int] = []  # issue clock per step (for FIFO room)
+        self.slot_issue: list[int] = []  # issue clock per slot (for the slot decoder)
         self.fetched_line = -1  # the code line the last instruction was fetched from
-        self.redirect = 0  # the decoder may not start before this (after a mispredict)
+        self.redirect = -self.refill  # the decoder may not start before (after a mispredict)
 
     # ---- pairing ------------------------------------------------------------------------
     def _pair_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
@@ -232,13 +253,19 @@ class P55CModel:
             start += clocks
             self.penalty = None
         info = self.info
-        j = 0
-        for member in members:  # decode (prefixes, length, FIFO) and code-cache misses
-            ready, cause = self._decode(member, steps)
+        if self.slot_decoder:  # decode (prefixes, window) and code-cache misses
+            ready, cause = self._decode_slot(members, steps)
             if ready > start:
-                stalls[j].append(Stall(cause, ready - start, _DECODE_DETAIL[cause]))
+                stalls[0].append(Stall(cause, ready - start, _DECODE_DETAIL[cause]))
                 start = ready
-            j += 1
+        else:
+            j = 0
+            for member in members:  # decode (prefixes, length, FIFO) and code-cache misses
+                ready, cause = self._decode(member, steps)
+                if ready > start:
+                    stalls[j].append(Stall(cause, ready - start, _DECODE_DETAIL[cause]))
+                    start = ready
+                j += 1
         j = 0
         agi = on["agi"] and self.prev_writes
         for member in members:
@@ -252,13 +279,17 @@ class P55CModel:
                 stalls[j].append(Stall("FPU busy", self.multiplier_free - start, "integer "
                                        "multiply waits for FDIV/FSQRT (one FP multiplier)"))
                 start = self.multiplier_free
-            if agi and s.address_regs:
-                reg = self._agi(s)
+            j += 1
+        if agi and start == self.clock:  # a slot already delayed has its address in time
+            j = 0
+            for member in members:
+                s = info[steps[member][0]]
+                reg = self._agi(s) if s.address_regs else None
                 if reg:  # one clock for the whole slot (lockstep)
                     stalls[j].append(Stall("AGI", 1, f"AGI {reg.upper()}"))
                     start += 1
-                    agi = False
-            j += 1
+                    break
+                j += 1
         if steps[members[0]][1] or (len(members) == 2 and steps[members[1]][1]):
             start = self._memory_waits(members, steps, start, stalls)
         return start, stalls
@@ -311,6 +342,10 @@ class P55CModel:
             stalls.append(Stall("FPU busy", wait, "FNSTSW waits 4 clocks after an FP "
                                 "instruction"))
             start += wait
+        if s.tc.unit == "divider" and self.divider_free > start:
+            stalls.append(Stall("FPU busy", self.divider_free - start, "the divider is busy "
+                                "until the last clock of the previous FDIV/FSQRT"))
+            start = self.divider_free
         if s.instr.mnemonic in ("fmul", "fmulp") and self.last_fmul + 2 > start:
             stalls.append(Stall("FPU busy", self.last_fmul + 2 - start,
                                 "FMUL cannot start in the clock after an FMUL"))
@@ -337,8 +372,8 @@ class P55CModel:
             stack_writer = self.prev_writes.get(reg)
             if stack_writer is None:
                 continue
-            if reg == "esp" and stack_writer:
-                continue  # ESP changed by PUSH/POP/CALL/RET is predicted: no AGI [A00 §9]
+            if stack_writer:
+                continue  # ESP of PUSH/POP/CALL/RET (predicted [A00 §9]), ESI/EDI of a string op
             return reg
         return None
 
@@ -366,6 +401,14 @@ class P55CModel:
                                            f"read at {address:#x}"))
         if extras is not None:
             start += self._combined_extra(extras, stalls)
+        if len(members) == 1 and on["imperfect.bank"]:
+            s = self.info[steps[members[0]][0]]
+            if s.tc.accesses == 2:  # REP MOVS / REP CMPS
+                conflicts = _string_bank_conflicts(s.instr.mnemonic, steps[members[0]][1])
+                if conflicts:
+                    stalls[0].append(Stall("bank conflict", conflicts, "REP string: source "
+                                           "and destination in one cache bank"))
+                    start += conflicts
         if len(members) == 2 and on["imperfect.bank"]:
             a, b = steps[members[0]][1], steps[members[1]][1]
             if a and b and any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in a for y in b):
@@ -404,8 +447,22 @@ class P55CModel:
         return start
 
     # ---- decode -----------------------------------------------------------------------
+    def _fetch(self, index: int, clock: int) -> int:
+        """`clock` plus the code-cache misses of fetching instruction `index`."""
+        address, first, last, length = self.fetch[index]
+        if last != self.fetched_line or first != last:
+            misses = self.icache.read(address, length)
+            self.fetched_line = last
+            if misses:
+                return clock + misses * self.opt.miss_clocks
+        return clock
+
     def _decode(self, member: int, steps) -> tuple[int, str]:
-        """The clock by which `member` is decoded, and what made it late (called in order)."""
+        """The clock by which `member` is decoded, and what made it late (called in order).
+
+        The FIFO decoder (P55C): two instructions per clock into a queue of `window`
+        instructions, which an instruction may leave in the clock it is decoded [A00 §12].
+        """
         index = steps[member][0]
         on = self.on
         cause = "decode"
@@ -418,13 +475,9 @@ class P55CModel:
             if room > clock:
                 clock, self.dec_used = room, 0
         if on["cache.code"]:
-            address, first, last, length = self.fetch[index]
-            if last != self.fetched_line or first != last:
-                misses = self.icache.read(address, length)
-                self.fetched_line = last
-                if misses:
-                    clock, self.dec_used = clock + misses * self.opt.miss_clocks, 0
-                    cause = "I-cache miss"
+            fetched = self._fetch(index, clock)
+            if fetched != clock:
+                clock, self.dec_used, cause = fetched, 0, "I-cache miss"
         extra, mode = self.decode_costs[index]
         if extra and cause == "decode":
             cause = "prefix decode"
@@ -436,6 +489,36 @@ class P55CModel:
         self.dec_clock = clock
         self.dec_used = 2 if mode == "alone" else self.dec_used + 1
         return clock, cause
+
+    def _decode_slot(self, members: list[int], steps) -> tuple[int, str]:
+        """The clock from which the slot may issue, and what made it late (called in order).
+
+        The pipeline decoder (P54C): D1 decodes one issue slot per clock, after one clock per
+        prefix of its instructions; it works at most `window` slots ahead of the slot that
+        is issuing, and a decoded slot reaches EX `queue_clocks` later (D2). So the clocks
+        of a multi-clock instruction hide the prefixes of the next `window` slots [A00 §12;
+        GPBB ch.21, Listing 21.1 measured].
+        """
+        decoder = self.cpu.decoder
+        clock = max(self.dec_clock, self.redirect)
+        j = len(self.slot_issue)
+        if self.on["decode.fifo"]:
+            window = decoder.window
+            room = self.slot_issue[j - window] if j >= window else j - window
+            clock = max(clock, room)
+        cause = "decode"
+        extra = 0
+        for member in members:
+            index = steps[member][0]
+            if self.on["cache.code"]:
+                fetched = self._fetch(index, clock)
+                if fetched != clock:
+                    clock, cause = fetched, "I-cache miss"
+            extra += self.decode_costs[index][0]
+        if extra and cause == "decode":
+            cause = "prefix decode"
+        self.dec_clock = clock + 1 + extra
+        return self.dec_clock + decoder.queue_clocks, cause
 
     def _decode_cost(self, s: StaticInfo) -> tuple[int, str]:
         """Extra decode clocks and how it shares a decode clock: fixed per instruction.
@@ -481,12 +564,36 @@ class P55CModel:
     def _clocks(self, s: StaticInfo) -> int:
         """Clocks the instruction holds its pipe when issued alone; x87 instructions release
         it when their trailing overlap clocks begin (the overlap is the hardware's, not a
-        rule: `x87.latency` governs only the waits for results and for the FPU)."""
+        rule: `x87.latency` governs only the waits for results and for the FPU). -1 marks
+        a cost that depends on the run (`_repeat_clocks`)."""
+        if s.tc.data:
+            return -1
         if s.instr.mnemonic == "fxch" and not self.on["x87.fxch"]:
             return 0
         if s.family == "x87":
             return max(1, s.tc.clocks - s.tc.int_overlap)
         return s.tc.clocks
+
+    def _dynamic_clocks(self, s: StaticInfo, k: int, steps) -> int:
+        """Clocks that depend on the run. A REP string instruction: base + per-iteration
+        clocks for the iterations its memory accesses show [A00 §28.1]. BSF/BSR: about
+        11 + 2n for n bits scanned [A97], 6 (BSF) / 7 (BSR) for a zero source [P54C-M].
+        CPUID: 14 for leaf 0, 16 for the others [P54C-M]. 16-bit PUSHA/POPA: 9 when SP is
+        divisible by 4, else 5 [A00 §28.1]."""
+        tc = s.tc
+        if tc.data == "rep":
+            return tc.clocks + tc.per_iteration * (len(steps[k][1]) // tc.accesses)
+        if tc.data == "stack_alignment":  # the lowest stack address is SP (after PUSHA)
+            accesses = steps[k][1]
+            return 9 if accesses and min(a for a, _, _ in accesses) % 4 == 0 else tc.clocks
+        note = self.notes.get(k)
+        if note is None:
+            return tc.clocks
+        if tc.data == "bitscan":
+            if note < 0:
+                return 6 if s.instr.mnemonic == "bsf" else 7
+            return tc.clocks + 2 * note
+        return 14 if note == 0 else 16  # cpuid
 
     # ---- after the slot ---------------------------------------------------------------
     def _commit(self, members: list[int], steps, start: int, duration: int) -> None:
@@ -525,17 +632,20 @@ class P55CModel:
                                                 f"line {s.instr.loc.line}")
                 continue
             if s.family == "x87":
-                self._commit_fp(s, start)
+                self._commit_fp(s, start, self.notes.get(member))
             self.after_emms = s.instr.mnemonic == "emms"
             self.last_mode = s.family
         self.prev_writes = prev
+        self.slot_issue.append(start)
         self.clock = end
         if self.late:  # results now ready are no longer late
             self.late = {r: v for r, v in self.late.items() if v[0] > end}
         if penalty:
-            self.redirect = end + penalty  # the decoder restarts at the resolved target
+            # the decoder restarts at the resolved target, its first slot issuing at
+            # `end + penalty` (the penalty is the refill of the stages before EX)
+            self.redirect = end + penalty - self.refill
 
-    def _commit_fp(self, s: StaticInfo, start: int) -> None:
+    def _commit_fp(self, s: StaticInfo, start: int, note: int | None) -> None:
         if s.kind == "fxch":  # a rename: the pending results move with the registers
             a, b = self.top & 7, (self.top + s.fp_reads[1]) & 7
             self.fp_ready[a], self.fp_ready[b] = self.fp_ready[b], self.fp_ready[a]
@@ -543,13 +653,16 @@ class P55CModel:
         tc = s.tc
         if s.instr.mnemonic in _FDIV:  # 19/33/39 clocks by the precision in force [A00 §28.2]
             tc = self._fdiv_class(s)
+        if note == ZERO and tc.early is not None:  # a zero operand finishes early
+            tc = tc.early
         if self.on["x87.latency"]:
             self.fp_free = start + max(1, tc.clocks - tc.fp_overlap)
             if s.instr.mnemonic not in ("fnstsw", "fstsw", "fnstcw", "fstcw", "fldcw"):
                 self.last_fp_end = start + max(1, tc.clocks - tc.int_overlap)
-            if s.instr.mnemonic in ("fdiv", "fdivr", "fdivp", "fdivrp", "fsqrt"):
+            if tc.unit == "divider":
                 # FDIV and FSQRT use the FP multiplier that integer MUL/IMUL need [GPBB ch.63]
                 self.multiplier_free = start + tc.clocks
+                self.divider_free = start + tc.clocks - tc.divide_overlap
         if s.instr.mnemonic in ("fmul", "fmulp"):
             self.last_fmul = start
         if s.instr.mnemonic in ("fninit", "finit"):
