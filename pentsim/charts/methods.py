@@ -27,6 +27,10 @@ The variants:
   ideal: the linear wood against |u - v| rings, so its error is the fixed-point method's,
   not the difference between |u - v| and sqrt(u^2 + v^2) (a different picture, which the
   article calls "almost identical" once wrapped on an object).
+* the same three with the kernels as first written (`asm/kernels/first/`, registry
+  kernel set "first"): the same pixels, the clocks before the routines were scheduled for
+  the U/V pipes, so the horizontal distance to the tuned points is what the tuning
+  bought.
 * marble and wood (sqrt) with 1-5 octaves computing the turbulence at every pixel
   (`asm/kernels/variants/variants.asm`: SIMD_Octave_Every) instead of averaging the even
   pixels from their odd neighbours.
@@ -70,7 +74,7 @@ import numpy as np
 
 from pentsim.kernels import registry
 from pentsim.kernels.cycles import CallTimer, ClockBench
-from pentsim.kernels.harness import KernelMachine, load_passes
+from pentsim.kernels.harness import KernelMachine, load_kernels, load_passes
 from pentsim.kernels.scene import MAX_PERSPECTIVE_SPAN, Scene, Span
 from pentsim.kernels.tables import FORMATS, tables
 from pentsim.listings import listing
@@ -109,6 +113,7 @@ PERSPECTIVE_METHODS = ("affine", *(f"resetup{n}" for n in RESETUP_SPANS), "quadr
                        "divide")
 METHOD_LABELS = {
     "average": "even pixels averaged (the article's)",
+    "first": "the same, kernels as first written (before tuning)",
     "every": "every pixel computed",
     "affine": "affine (no ddu/ddv)",
     **{f"resetup{n}": f"affine, exact re-set-up every {n} px" for n in RESETUP_SPANS},
@@ -125,7 +130,7 @@ class Variant:
     """One point of the chart."""
 
     family: str
-    method: str  # average, every, affine, resetupN, quadratic, divide, fast_ftol, c_ftol
+    method: str  # average, first, every, affine, resetupN, quadratic, divide, fast_ftol, c_ftol
     texture: str = ""  # wood, marble ("" for ftol)
     wood: str = ""  # linear or sqrt for wood
     octaves: int = 0
@@ -150,7 +155,7 @@ def variants() -> list[Variant]:
     """Every variant the chart draws, in the CSV's order."""
     out = [Variant(family, method, FLAT_FAMILIES[family], family.split()[1] if " " in family
                    else "", n)
-           for family in FLAT_FAMILIES for method in ("average", "every")
+           for family in FLAT_FAMILIES for method in ("average", "first", "every")
            if not (method == "every" and family == "wood linear")
            for n in OCTAVE_RANGE]
     out += [Variant(PERSPECTIVE_FAMILY, m, "marble", "", PERSPECTIVE_OCTAVES)
@@ -167,7 +172,7 @@ class Call:
     division parameters."""
 
     entry: str
-    program: str  # "passes" or "variants"
+    program: str  # "passes", "first" (the kernels as first written) or "variants"
     coords: tuple[int, ...] | None
     x0: int
     n: int
@@ -194,9 +199,10 @@ def row_calls(v: Variant, scene: Scene, y: int) -> list[Call]:
     """The pass calls that draw row y of `scene` with variant `v` (the entries: the
     scene's registry row)."""
     passes = scene.kind.passes
-    if v.method in ("average", "every"):
-        mode, program = (registry.FLAT, "passes") if v.method == "average" else \
-            (registry.EVERY, "variants")
+    if v.method in ("average", "first", "every"):
+        mode, program = {"average": (registry.FLAT, "passes"),
+                         "first": (registry.FLAT, "first"),
+                         "every": (registry.EVERY, "variants")}[v.method]
         return [Call(passes[mode], program, tuple(s.args(False)), s.x0, s.n)
                 for s in scene.row_spans(y)]
     if v.method == "affine" or v.method.startswith("resetup"):
@@ -251,7 +257,8 @@ class _Runner:
 
     def __init__(self, fmt: str):
         self.fmt = fmt
-        programs = {"passes": load_passes(), "variants": variants_program()}
+        programs = {"passes": load_passes(), "first": load_kernels("first"),
+                    "variants": variants_program()}
         self.draw = {k: KernelMachine(fmt, p) for k, p in programs.items()}
         self.bench = {k: ClockBench(p, fmt) for k, p in programs.items()}
         self.params = {id(m): m.add_buffer("divideParams", 48)
@@ -475,9 +482,10 @@ def _panel(ax, points: Sequence[Point], value: Callable[[Point], float], flag: s
                 ax.annotate(_SHORT.get(method, method), (x, y), textcoords="offset points",
                             xytext=(7, -3), fontsize=7, color=color)
             continue
-        every = method == "every"
-        ax.plot(xs, ys, ls="--" if every else "-", marker="o", ms=6, color=color,
-                mfc="white" if every else color, lw=1.2,
+        every, first = method == "every", method == "first"
+        ax.plot(xs, ys, ls="--" if every else ":" if first else "-",
+                marker="s" if first else "o", ms=6, color=color,
+                mfc="white" if every or first else color, lw=1.2,
                 label=f"{family}: {METHOD_LABELS[method]}, 1-5 octaves", zorder=3)
         for p, x, y in zip(members, xs, ys):
             ax.annotate(str(p.variant.octaves), (x, y), textcoords="offset points",

@@ -19,7 +19,7 @@ from typing import TextIO
 import numpy as np
 
 from pentsim.kernels import registry
-from pentsim.kernels.harness import KernelMachine
+from pentsim.kernels.harness import KernelMachine, load_kernels
 from pentsim.kernels.scene import MAX_SIZE, Scene
 from pentsim.masm.errors import PentsimError
 from pentsim.reference import textures
@@ -59,6 +59,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--lighting", default="none", choices=("none", "1", "2"),
                    help="the article's section 7 lighting, effect #1 (colour) or #2 "
                         "(turbulence), applied to the asm's pixels")
+    p.add_argument("--kernels", default=registry.DEFAULT_KERNELS,
+                   choices=tuple(registry.KERNEL_SETS),
+                   help="the asm kernels: tuned (default, asm/kernels/) or first (as first "
+                        "written, asm/kernels/first/); the same pixels, other clocks")
     p.add_argument("--out", metavar="FILE.png", help="the image (default TEXTURE.png)")
     p.add_argument("--reference", default="both", choices=("exact", "ideal", "both"),
                    help="compare with the exact twin, the float ideal, or both (default)")
@@ -134,10 +138,12 @@ class Rendered:
 
 
 def render(scene: Scene, effect: int | None, reference: str,
-           progress: Progress | None = None, machine: KernelMachine | None = None) -> Rendered:
+           progress: Progress | None = None, machine: KernelMachine | None = None,
+           kernels: str = registry.DEFAULT_KERNELS) -> Rendered:
     """Draw `scene` with the asm (lit with `effect` if given) and its references; a traced
-    `machine` (from `sampling.report_machine`) times it as it draws."""
-    machine = machine or KernelMachine(scene.fmt)
+    `machine` (from `sampling.report_machine`) times it as it draws; otherwise a plain one
+    of the kernel set `kernels` draws it."""
+    machine = machine or KernelMachine(scene.fmt, load_kernels(kernels))
     result, turb = machine.render(scene, progress, with_turbulence=effect == 2)
     if progress is not None:
         progress.close()
@@ -169,16 +175,17 @@ def _ideal(scene: Scene, effect: int | None) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     scene = scene_from_args(args)
-    timed = sampling.report_machine(args, scene)  # None unless a report is asked for
+    kernels = getattr(args, "kernels", registry.DEFAULT_KERNELS)
+    timed = sampling.report_machine(args, scene, load_kernels(kernels))  # None: no report
     effect = None if args.lighting == "none" else int(args.lighting)
     label = f"pentsim render {scene.texture} {scene.width}x{scene.height}"
     out = args.out or f"{scene.texture}.png"
-    done = render(scene, effect, args.reference, Progress(label), timed)
+    done = render(scene, effect, args.reference, Progress(label), timed, kernels)
     image.write_png(out, image.to_rgb888(done.pixels, scene.fmt))
     n = scene.width * scene.height
     print(f"{out}: {_describe(scene, effect)}")
-    print(f"asm: {done.steps:,} instructions ({done.steps / n:.1f} per pixel) "
-          f"in {done.seconds:.1f} s")
+    print(f"asm ({kernels} kernels): {done.steps:,} instructions ({done.steps / n:.1f} per "
+          f"pixel) in {done.seconds:.1f} s")
     status = 0
     if done.exact is not None:
         mismatches = int(np.count_nonzero(done.pixels != done.exact))

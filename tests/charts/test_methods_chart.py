@@ -52,6 +52,8 @@ def test_one_row_per_variant(chart):
                       if r["family"] == family and r["method"] == "average") == [1, 2, 3, 4, 5]
     for family in ("marble", "wood sqrt"):
         assert sum(r["method"] == "every" for r in rows if r["family"] == family) == 5
+    for family in ("marble", "wood sqrt", "wood linear"):
+        assert sum(r["method"] == "first" for r in rows if r["family"] == family) == 5
     assert {r["method"] for r in rows if r["family"] == mc.PERSPECTIVE_FAMILY} == \
         {"affine", "resetup8", "resetup16", "resetup32", "quadratic", "divide"}
 
@@ -97,7 +99,7 @@ def test_exact_division_is_the_most_accurate_and_the_dearest_perspective(chart):
 def test_more_octaves_never_cost_fewer_clocks(chart):
     _, _, _, rows = chart
     for family in ("marble", "wood sqrt", "wood linear"):
-        for method in ("average", "every"):
+        for method in ("average", "first", "every"):
             series = sorted((int(r["octaves"]), float(r["clocks_per_unit"]))
                              for r in _by(rows, family) if r["method"] == method)
             clocks = [c for _, c in series]
@@ -112,6 +114,24 @@ def test_every_pixel_costs_more_than_averaging(chart):
                 for r in _by(rows, family)}
         for n in "12345":
             assert cost[("every", n)] > cost[("average", n)]
+
+
+def test_the_first_kernels_draw_the_same_images_at_more_clocks(chart):
+    """The kernels as first written compute the same pixels (so the same errors) as the
+    tuned ones; the tuning is what the clocks differ by (asm/kernels/first/ has no software
+    pipelining, word tables with 66h-prefixed lookups and MOVZX: more clocks per pixel)."""
+    _, _, points, rows = chart
+    for family in ("marble", "wood sqrt", "wood linear"):
+        got = {(r["method"], r["octaves"]): r for r in _by(rows, family)}
+        for n in "12345":
+            tuned, first = got[("average", n)], got[("first", n)]
+            assert tuned["psnr_db"] == first["psnr_db"]
+            assert tuned["max_error"] == first["max_error"]
+            assert float(first["clocks_per_unit"]) > float(tuned["clocks_per_unit"])
+    images = {(p.variant.family, p.variant.method, p.variant.octaves): p.image for p in points}
+    for (family, method, n), image in images.items():
+        if method == "first":
+            assert (image == images[(family, "average", n)]).all()
 
 
 def test_fast_ftol_rounds_and_is_cheaper_than_the_c_cast(chart):

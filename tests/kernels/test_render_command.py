@@ -47,6 +47,20 @@ def test_render_the_other_textures(tmp_path, capsys, texture):
     assert np.asarray(Image.open(out)).shape == (4, 9, 3)
 
 
+def test_both_kernel_sets_draw_the_same_image(tmp_path, capsys):
+    """--kernels first draws with asm/kernels/first/ and says so; the PNG is the tuned
+    kernels' byte for byte, and both match the twin."""
+    images = {}
+    for kernels in ("tuned", "first"):
+        out = tmp_path / f"{kernels}.png"
+        argv = ["render", "wood", "--size", "12x3", "--zbuffer", "--out", str(out)]
+        assert _run([*argv, "--kernels", kernels] if kernels == "first" else argv) == 0
+        text = capsys.readouterr().out
+        assert f"asm ({kernels} kernels)" in text and "0 mismatching pixels of 36" in text
+        images[kernels] = out.read_bytes()
+    assert images["tuned"] == images["first"]
+
+
 @pytest.mark.parametrize("argv,message", [
     (["render", "wod"], "unknown texture 'wod'"),
     (["render", "wood", "--size", "20"], "write WIDTHxHEIGHT"),
