@@ -2,6 +2,7 @@
 ; four pixels 4k..4k+3 of a scanline, added into their turbulence words. A fragment:
 ; INCLUDEd by both loops of simd_octave.asm (SIMD_Octave and SIMD_Octave_UV); it has no
 ; labels, so it can be included twice. Formats and the scheme: see simd_octave.asm.
+; TUNED (asm/kernels/first/octave_quad.inc is the block as first written; the same bits).
 ;
 ; Expects MM6 = | U(4k+3) | U(4k+1) |   10.22 texel coordinates of this octave (already
 ;         MM7 = | V(4k+3) | V(4k+1) |   scaled by 2^octave), pixel 4k+1 in the LOW dword
@@ -29,12 +30,12 @@
         mov   ebx, DWORD PTR octTmpV
         shr   eax, 22
         shr   ebx, 22
-        movzx ecx, BYTE PTR perm[eax]   ; i = P[X]
-        movzx edx, BYTE PTR perm[eax+1] ; j = P[X+1]
+        mov   ecx, octPerm[eax*4]       ; i = P[X]
+        mov   edx, octPerm[eax*4+4]     ; j = P[X+1]
         add   ecx, ebx                  ; i + Y
         add   edx, ebx                  ; j + Y
-        movq  mm2, QWORD PTR gradTable[ecx*4]   ; MM2 = | g01 | g00 |  (corners Y+1, Y)
-        movq  mm3, QWORD PTR gradTable[edx*4]   ; MM3 = | g11 | g10 |  (corners of X+1)
+        movq  mm2, QWORD PTR gradPairs[ecx*8]   ; MM2 = | g01 | g00 |  (corners Y+1, Y)
+        movq  mm3, QWORD PTR gradPairs[edx*8]   ; MM3 = | g11 | g10 |  (corners of X+1)
         movq  mm1, mm0
         punpckldq mm1, mm1              ; MM1 = | fy | fx | fy | fx |
         movq  mm4, mm1
@@ -49,12 +50,12 @@
         mov   ebx, DWORD PTR octTmpV+4
         shr   eax, 22
         shr   ebx, 22
-        movzx ecx, BYTE PTR perm[eax]
-        movzx edx, BYTE PTR perm[eax+1]
+        mov   ecx, octPerm[eax*4]
+        mov   edx, octPerm[eax*4+4]
         add   ecx, ebx
         add   edx, ebx
-        movq  mm4, QWORD PTR gradTable[ecx*4]
-        movq  mm5, QWORD PTR gradTable[edx*4]
+        movq  mm4, QWORD PTR gradPairs[ecx*8]
+        movq  mm5, QWORD PTR gradPairs[edx*8]
         movq  mm1, mm0
         punpckhdq mm1, mm1
         paddw mm1, octOffR

@@ -50,8 +50,16 @@
 ;         (pixel 4k+1 in the HIGH dword): the uv_out that perspective_setup.asm writes.
 ;         Octave o uses U << o. Same output as SIMD_Octave when the table holds
 ;         u + n du, v + n dv.
-; Tables  perm DB (PERM_ENTRIES), gradTable DD (GRAD_ENTRIES): written by the harness
-;         (pentsim/kernels/tables.py: perm_table, grad_table) before the first call.
+; Tables  octPerm DD (PERM_ENTRIES): perm, one entry per dword; gradPairs DQ (GRAD_ENTRIES):
+;         | gradTable[k+1] | gradTable[k] |; written by the harness (pentsim/kernels/
+;         tables.py: perm_table, grad_table, grad_pairs) before the first call.
+; TUNED   (asm/kernels/first/simd_octave.asm and octave_quad.inc are the routine as first
+;         written, which reads perm DB and gradTable DD: the same values). The tables are
+;         laid out for plain loads: the first version's MOVZX of a perm byte takes 3 clocks
+;         and never pairs, and its MOVQ of gradTable[i+Y] and [i+Y+1] is misaligned (3
+;         clocks more) whenever i+Y is odd; a dword octPerm and the pair table gradPairs,
+;         8-aligned at every index, cost neither. octave_quad.inc is then scheduled for the
+;         U/V pipes (see its header).
 ; Registers  preserves EBX, ESI, EDI, EBP; clobbers EAX, ECX, EDX, MM0-MM7; ends with EMMS.
 ; Module  INCLUDEd by passes.asm; no END here (pentsim stops reading at END).
 ; Report  regions octave_loop (one group of four pixels, one octave, linear stepping)
@@ -81,14 +89,14 @@ octShift    DQ  ?                   ; 5 + octave
 octScale    DQ  ?                   ; octave (SIMD_Octave_UV: U << octave)
 octTmpU     DQ  ?                   ; MM6, MM7 stored for the integer pipe
 octTmpV     DQ  ?
-gradTable   DD  GRAD_ENTRIES DUP(0)
+gradPairs   DQ  GRAD_ENTRIES DUP(0) ; | gradTable[k+1] | gradTable[k] |: one aligned MOVQ
+octPerm     DD  PERM_ENTRIES DUP(0) ; perm[k] as a dword: a plain MOV, no MOVZX
 octU        DD  ?                   ; u << octave, and so on
 octV        DD  ?
 octDU       DD  ?
 octDV       DD  ?
 octLeft     DD  ?                   ; octaves still to do
 octPad      DD  ?                   ; (keeps the module's data a multiple of 8 bytes)
-perm        DB  PERM_ENTRIES DUP(0)
 
 .CODE
 ; Arguments after the three pushes of SIMD_Octave.

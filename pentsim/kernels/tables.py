@@ -165,6 +165,15 @@ def grad_table(lat: Lattice) -> np.ndarray:
     return (g[:, 0] | (g[:, 1] << 16)).astype(np.uint32)
 
 
+def grad_pairs(grad: np.ndarray) -> np.ndarray:
+    """`gradPairs[k]` = gradTable[k] | gradTable[k+1] << 32: the two corners the tuned
+    SIMD_Octave reads with one MOVQ, 8-aligned whatever the parity of k (gradTable's pair
+    at an odd k straddles a qword: a misaligned access). The last entry's upper half
+    repeats the lattice (k + 1 mod 256), as gradTable does."""
+    nxt = np.concatenate([grad[1:], grad[:1]]).astype(np.uint64)
+    return (grad.astype(np.uint64) | (nxt << np.uint64(32))).astype(np.uint64)
+
+
 @dataclass(frozen=True)
 class Tables:
     """Everything the kernels read, for one pixel format."""
@@ -183,7 +192,8 @@ class Tables:
         layout in memory is the listing's, see `images`)."""
         return {"sqrtTable": self.sqrt, "sqrt10Table": sqrt10_table(self.sqrt),
                 "woodTable": self.wood, "MarbleTable": self.marble,
-                "grayTable": self.gray, "perm": self.perm, "gradTable": self.grad}
+                "grayTable": self.gray, "perm": self.perm, "octPerm": self.perm,
+                "gradTable": self.grad, "gradPairs": grad_pairs(self.grad)}
 
     def images(self, program: Program) -> dict[str, np.ndarray]:
         """The tables as `program` declares them: each symbol it defines, its entries
@@ -210,7 +220,7 @@ class Tables:
         return out
 
 
-_WIDTHS = {1: np.uint8, 2: np.uint16, 4: np.uint32}
+_WIDTHS = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
 
 
 @cache

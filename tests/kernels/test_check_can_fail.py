@@ -62,11 +62,13 @@ MUTANTS = {
 SCENE["wood linear"] = Scene("wood", 24, 6, variant="linear")
 
 
-CORRUPTION = {"perm": 7, "gradTable": 0x01000100}  # else the lowest bit
+CORRUPTION = {"perm": 7, "octPerm": 7, "gradTable": 0x01000100,
+              "gradPairs": 0x0100010001000100}  # else the lowest bit
 TABLE_SCENE = {"woodTable": Scene("wood", 24, 6), "sqrtTable": Scene("wood", 24, 6),
                "sqrt10Table": Scene("wood", 24, 6), "MarbleTable": Scene("marble", 24, 6),
                "grayTable": Scene("noise", 24, 6), "gradTable": Scene("fbm", 24, 6),
-               "perm": Scene("fbm", 24, 6)}
+               "perm": Scene("fbm", 24, 6), "octPerm": Scene("fbm", 24, 6),
+               "gradPairs": Scene("fbm", 24, 6)}
 
 
 def _differs(machine: KernelMachine, scene: Scene) -> int:

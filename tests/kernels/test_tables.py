@@ -65,7 +65,7 @@ def test_tables_are_cached_and_complete():
     t = tab.tables("555")
     assert t is tab.tables("555")
     assert set(t.symbols()) == {"sqrtTable", "sqrt10Table", "woodTable", "MarbleTable",
-                                "grayTable", "perm", "gradTable"}
+                                "grayTable", "perm", "octPerm", "gradTable", "gradPairs"}
     with pytest.raises(ValueError):
         tab.tables("888")
 
@@ -93,3 +93,16 @@ def test_images_follow_the_declarations():
         t.images(_program("MarbleTable DD 5 DUP(0)"))
     with pytest.raises(ValueError, match="1-byte entries"):
         t.images(_program("grayTable DB 512 DUP(0)"))
+
+
+def test_grad_pairs_hold_two_adjacent_corners():
+    """gradPairs[k] = G[P[k mod 256]] | G[P[(k + 1) mod 256]] << 32 (gx low word), from the
+    lattice itself; octPerm is perm."""
+    t = tab.tables("565")
+    lat = t.lattice
+    g = lat.gradients.astype(np.int64) & 0xFFFF
+    word = g[:, 0] | (g[:, 1] << 16)
+    k = np.arange(tab.GRAD_ENTRIES)
+    want = word[lat.perm[k % 256]] | (word[lat.perm[(k + 1) % 256]] << 32)
+    np.testing.assert_array_equal(t.symbols()["gradPairs"].astype(np.int64), want)
+    np.testing.assert_array_equal(t.symbols()["octPerm"], t.perm)

@@ -53,14 +53,16 @@ def _octave_every(km: KernelMachine, u, v, du, dv, quads, octaves) -> np.ndarray
 
 # ---- SIMD_Octave_Every -------------------------------------------------------------------------
 def test_the_noise_block_is_octave_quads_own():
-    """octave_every_noise.inc is a verbatim copy of the first part of octave_quad.inc (its
-    instructions, whatever the comments say), so the two routines compute the same noise."""
+    """octave_every_noise.inc is a verbatim copy of the first part of octave_quad.inc as
+    first written (its instructions, whatever the comments say), so the two routines compute
+    the same noise; the tuned octave_quad.inc computes the same bits as the first one (the
+    twin tests of both kernel sets in test_routines.py)."""
     def instructions(path: Path) -> list[str]:
         lines = (line.split(";")[0].strip() for line in path.read_text().splitlines())
         return [re.sub(r"\s+", " ", line) for line in lines if line]
 
     block = instructions(VARIANTS.parent / "octave_every_noise.inc")
-    full = instructions(ROOT / "asm" / "kernels" / "octave_quad.inc")
+    full = instructions(ROOT / "asm" / "kernels" / "first" / "octave_quad.inc")
     assert len(block) > 50 and full[:len(block)] == block
     assert full[len(block)].startswith("pslld mm2, 16")  # octave_quad.inc's averaging starts
 

@@ -81,6 +81,13 @@ evStep3V    DQ  ?
 evEven      DQ  ?                   ; | 0 | n(4k+2) | 0 | n(4k) |
 pdOne       REAL8 1.0
 pdTwo       REAL8 2.0
+; The lattice as SIMD_Octave first read it (asm/kernels/first/simd_octave.asm), for the
+; noise block (octave_every_noise.inc is a copy of the first octave_quad.inc's); the tuned
+; SIMD_Octave reads the same data laid out as gradPairs and octPerm instead.
+PERM_ENTRIES = 1032
+GRAD_ENTRIES = 1280
+gradTable   DD  GRAD_ENTRIES DUP(0)
+perm        DB  PERM_ENTRIES DUP(0)
 
 .CODE
 ; Arguments after the three pushes of SIMD_Octave_Every (as SIMD_Octave's).
