@@ -32,22 +32,22 @@
 
         movq  mm1, [ebx+eax]            ; the group's four colours
         movq  mm4, mm6
-        movq  mm0, [esi+eax]            ; the four old Z
         movq  mm2, mm7
         psrad mm4, 16                   ; integer parts of the low pair
-        paddd mm6, mm5                  ; step low_z (its old value is in MM4 now)
+        movq  mm0, [esi+eax]            ; the four old Z
         psrad mm2, 16                   ; ... of the high pair
-        paddd mm7, mm5                  ; step high_z
+        paddd mm6, mm5                  ; step low_z (its old value is in MM4 now)
         packssdw mm4, mm2               ; MM4 = the four new Z
-        add   eax, 8                    ; the next group (the caller's JNZ tests it)
+        paddd mm7, mm5                  ; step high_z
         pcmpgtw mm0, mm4                ; old > new: draw
-        movq  mm3, mm0
+        add   eax, 8                    ; the next group (the caller's JNZ tests it)
         pand  mm1, mm0                  ; new colours where drawn
-        pandn mm3, [edi+eax-8]          ; old pixels elsewhere
+        movq  mm3, mm0
         movq  mm2, mm0
-        por   mm1, mm3
+        pandn mm3, [edi+eax-8]          ; old pixels elsewhere
         pand  mm0, mm4                  ; new Z where drawn
         pandn mm2, [esi+eax-8]          ; old Z elsewhere
+        por   mm1, mm3
         movq  [edi+eax-8], mm1          ; write the four pixels
         por   mm0, mm2
         movq  [esi+eax-8], mm0          ; and their Z

@@ -488,6 +488,16 @@ def format_comparison(cmp: ArticleComparison, options: Options | None = None) ->
                                  [f"{r.per_pixel:.2f}" for r in rows]))
                 out.append(_line("  ratio", [f"{r.per_pixel / a:.2f}" if a else "-"
                                              for r, a in zip(rows, published)]))
+        fits = [("article", call_and_group(cmp.lengths, [a * n if a is not None else None
+                                                          for a, n in zip(published,
+                                                                          cmp.lengths)]))]
+        fits += [(f"{name}, {'warm' if warm else 'cold'}",
+                  call_and_group(cmp.lengths, [r.clocks for r in cmp.row(routine, name, warm)]))
+                 for name in cmp.kernels for warm in (False, True)]
+        shown = [f"{who} {fit[0]:.0f} + {fit[1]:.1f} g" for who, fit in fits if fit]
+        if shown:
+            out.append(f"  clocks = per call + per group of four x g (fit over L >= {FIT_FROM}): "
+                       + "; ".join(shown))
         last = cmp.lengths[-1]
         for name in cmp.kernels:
             cold, warm_ = cmp.row(routine, name, False)[-1], cmp.row(routine, name, True)[-1]
@@ -498,9 +508,26 @@ def format_comparison(cmp: ArticleComparison, options: Options | None = None) ->
 
 
 _ARTICLE_LENGTHS = frozenset(LENGTHS)
+FIT_FROM = 40  # the lengths the per-call / per-group fit uses
 
 
-__all__ = ["ArticleComparison", "article_comparison", "checked_lengths", "format_comparison",
+def call_and_group(lengths: Sequence[int], clocks: Sequence[float | None]
+                   ) -> tuple[float, float] | None:
+    """Least-squares clocks = a + b * groups (groups = alignPixNum / 4) over the lengths
+    >= FIT_FROM that have a value: a is what a call costs beyond its groups (entry, exit,
+    set-up and, cold, the misses), b what one group of four pixels costs. None if fewer
+    than two points."""
+    points = [(align(n) // 4, c) for n, c in zip(lengths, clocks)
+              if n >= FIT_FROM and c is not None]
+    if len({g for g, _ in points}) < 2:
+        return None
+    groups, values = np.array(points, dtype=float).T
+    b, a = np.polyfit(groups, values, 1)
+    return float(a), float(b)
+
+
+__all__ = ["ArticleComparison", "article_comparison", "call_and_group", "checked_lengths",
+           "format_comparison",
            "LENGTHS", "LISTING_OCTAVES", "OCTAVES", "SCANLINE", "TEXTURE_ROUTINES",
            "CallTimer", "ClockBench", "ClocksTable", "Measurement", "RuleRow", "Scanline", "align",
            "clocks_table", "format_table", "measurement", "pass_entry", "pass_label",
