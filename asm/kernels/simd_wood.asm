@@ -34,8 +34,11 @@
 ;     table it reads anyway, with the wrap and the 10 folded in); 15 T comes from PMADDWD
 ;     with | 0 | 15 | and | 15 | 0 |: the integer pipe adds them.
 ;   * Software pipelining: each iteration's integer column looks up and stores group k
-;     while its MMX column computes group k+1; the two are interleaved by hand so that
-;     nearly every instruction pairs. The last group's integer column follows the loop
+;     while its MMX column computes group k+1; the two are interleaved so that nearly every
+;     instruction pairs (by hand; SIMD_Wood_Sqrt's loop then by `pentsim schedule --region
+;     wood_sqrt_loop --warm --rename --beam 32` on a bench calling it for 32 pixels: 44 ->
+;     39 clocks per group alone; its moved lines say where they were, git show
+;     deff6b3:asm/kernels/simd_wood.asm). The last group's integer column follows the loop
 ;     (wood_*_colours.inc). The loop counter is the negative offset EDI from the words'
 ;     end (ADD/JNZ); no stack frame; constants in registers where they fit.
 ;
@@ -241,66 +244,66 @@ ws_quad:
         movq  woodT15, mm5              ; 15 T of pixels 0, 2
         movq  mm5, mm1
         movq  woodT15+8, mm6            ; 15 T of pixels 1, 3
-        movq  mm6, mm3
+        psrad mm4, 14  ; moved from line 246
         mov   eax, DWORD PTR woodIdx    ; group k (the integer column)
-        psrad mm4, 14
-        mov   ecx, DWORD PTR woodIdx+4
-        psrad mm5, 14
-        mov   ebx, eax
+        psrad mm5, 14  ; moved from line 248
+        movq  mm6, mm3  ; moved from line 244
+        packssdw mm4, mm5               ; | u3 | u2 | u1 | u0 |  ; moved from line 252
+        movq  mm5, mm2  ; moved from line 254
         psrad mm6, 14
-        mov   edx, ecx
-        packssdw mm4, mm5               ; | u3 | u2 | u1 | u0 |
+        mov   ebx, eax  ; moved from line 249
+        psrad mm5, 14  ; moved from line 256
         shr   ebx, 16
-        movq  mm5, mm2
-        shr   edx, 16
-        psrad mm5, 14
-        and   eax, 0FFFFh               ; q0 .. q3
-        packssdw mm5, mm6               ; | v3 | v2 | v1 | v0 |
-        and   ecx, 0FFFFh
-        movq  mm6, mm4
-        mov   eax, sqrt10Table[eax*4]   ; 10 R
-        punpcklwd mm4, mm5              ; | v1 | u1 | v0 | u0 |
-        mov   ebx, sqrt10Table[ebx*4]
-        punpckhwd mm6, mm5              ; | v3 | u3 | v2 | u2 |
-        mov   ecx, sqrt10Table[ecx*4]
-        pmaddwd mm4, mm4                ; u^2 + v^2
-        mov   edx, sqrt10Table[edx*4]
-        pmaddwd mm6, mm6
-        add   eax, DWORD PTR woodT15    ; 10 R + 15 T
-        paddd mm0, mm7
-        add   ebx, DWORD PTR woodT15+8
+        packssdw mm5, mm6               ; | v3 | v2 | v1 | v0 |  ; moved from line 258
+        movq  mm6, mm4  ; moved from line 260
+        punpcklwd mm4, mm5              ; | v1 | u1 | v0 | u0 |  ; moved from line 262
+        punpckhwd mm6, mm5              ; | v3 | u3 | v2 | u2 |  ; moved from line 264
+        pmaddwd mm4, mm4                ; u^2 + v^2  ; moved from line 266
+        and   eax, 0FFFFh               ; q0 .. q3  ; moved from line 257
+        pmaddwd mm6, mm6  ; moved from line 268
+        paddd mm0, mm7  ; moved from line 270
+        mov   ebx, sqrt10Table[ebx*4]  ; moved from line 263
+        psrld mm4, 8  ; moved from line 274
+        mov   eax, sqrt10Table[eax*4]   ; 10 R  ; moved from line 261
+        psrld mm6, 8  ; moved from line 276
+        mov   ecx, DWORD PTR woodIdx+4  ; moved from line 247
+        mov   edx, ecx  ; moved from line 251
+        packssdw mm4, mm6               ; q, saturated at 32767  ; moved from line 278
+        shr   edx, 16  ; moved from line 255
+        movq  mm5, mm4  ; moved from line 280
+        psubusw mm5, woodQMax  ; moved from line 283
         paddd mm1, mm7
-        add   ecx, DWORD PTR woodT15+4
-        psrld mm4, 8
-        add   edx, DWORD PTR woodT15+12
-        psrld mm6, 8
-        and   eax, 0FFFFFFFCh           ; 4 i: the entry's offset
-        packssdw mm4, mm6               ; q, saturated at 32767
-        and   ebx, 0FFFFFFFCh
-        movq  mm5, mm4
-        and   ecx, 0FFFFFFFCh
-        movq  mm6, [esi+edi]            ; T
-        psubusw mm5, woodQMax
-        and   edx, 0FFFFFFFCh
-        psubw mm4, mm5                  ; min(q, 2047)
-        mov   eax, woodTable[eax]
-        movq  mm5, mm6
-        psubusw mm5, wood00FFW
-        mov   ebx, woodTable[ebx]
-        psubw mm6, mm5                  ; min(T, 255)
-        mov   ecx, woodTable[ecx]
-        movq  mm5, mm6
-        mov   edx, woodTable[edx]
-        pmaddwd mm5, wood15Even         ; | 15 T2 | 15 T0 |
-        shl   ebx, 16
-        pmaddwd mm6, wood15Odd          ; | 15 T3 | 15 T1 |
-        shl   edx, 16
-        paddd mm2, woodStepV
-        or    eax, ebx
-        paddd mm3, woodStepV
-        or    ecx, edx
-        mov   [esi+edi-8], eax          ; colours of group k
-        mov   [esi+edi-4], ecx
+        mov   edx, sqrt10Table[edx*4]  ; moved from line 267
+        and   ecx, 0FFFFh  ; moved from line 259
+        movq  mm6, [esi+edi]            ; T  ; moved from line 282
+        psubw mm4, mm5                  ; min(q, 2047)  ; moved from line 285
+        mov   ecx, sqrt10Table[ecx*4]  ; moved from line 265
+        movq  mm5, mm6  ; moved from line 287
+        add   edx, DWORD PTR woodT15+12  ; moved from line 275
+        add   ebx, DWORD PTR woodT15+8  ; moved from line 271
+        and   ebx, 0FFFFFFFCh  ; moved from line 279
+        and   edx, 0FFFFFFFCh  ; moved from line 284
+        psubusw mm5, wood00FFW  ; moved from line 288
+        mov   ebx, woodTable[ebx]  ; moved from line 289
+        psubw mm6, mm5                  ; min(T, 255)  ; moved from line 290
+        paddd mm2, woodStepV  ; moved from line 298
+        movq  mm5, mm6  ; moved from line 292
+        shl   ebx, 16  ; moved from line 295
+        mov   edx, woodTable[edx]  ; moved from line 293
+        pmaddwd mm5, wood15Even         ; | 15 T2 | 15 T0 |  ; moved from line 294
+        shl   edx, 16  ; moved from line 297
+        add   ecx, DWORD PTR woodT15+4  ; moved from line 273
+        and   ecx, 0FFFFFFFCh  ; moved from line 281
+        add   eax, DWORD PTR woodT15    ; 10 R + 15 T  ; moved from line 269
+        pmaddwd mm6, wood15Odd          ; | 15 T3 | 15 T1 |  ; moved from line 296
+        and   eax, 0FFFFFFFCh           ; 4 i: the entry's offset  ; moved from line 277
+        mov   ecx, woodTable[ecx]  ; moved from line 291
+        paddd mm3, woodStepV  ; moved from line 300
+        mov   eax, woodTable[eax]  ; moved from line 286
+        or    ecx, edx  ; moved from line 301
+        or    eax, ebx  ; moved from line 299
+        mov   [esi+edi-4], ecx  ; moved from line 303
+        mov   [esi+edi-8], eax          ; colours of group k  ; moved from line 302
         add   edi, 8
         jnz   ws_quad
 ; PMMX-END
