@@ -116,6 +116,15 @@ class Measurement:
     clocks: int
     instructions: int
     paired: int
+    stalls: tuple[tuple[str, int], ...] = ()  # stall clocks by reason code
+
+    @property
+    def stall_clocks(self) -> int:
+        return sum(c for _, c in self.stalls)
+
+    def stalled(self, *reasons: str) -> int:
+        """Stall clocks with any of these reason codes."""
+        return sum(c for r, c in self.stalls if r in reasons)
 
     @property
     def pairing_pct(self) -> float:
@@ -132,7 +141,8 @@ class Measurement:
 
 def measurement(name: str, length: int, octaves: int | None, timeline: Timeline) -> Measurement:
     s = summarize(timeline)
-    return Measurement(name, length, octaves, s.clocks, s.instructions, s.paired)
+    return Measurement(name, length, octaves, s.clocks, s.instructions, s.paired,
+                       tuple(sorted(s.stalls.items())))
 
 
 class CallTimer:
@@ -498,6 +508,15 @@ def format_comparison(cmp: ArticleComparison, options: Options | None = None) ->
         if shown:
             out.append(f"  clocks = per call + per group of four x g (fit over L >= {FIT_FROM}): "
                        + "; ".join(shown))
+        first = cmp.lengths[0]
+        for name in cmp.kernels:
+            cold, warm_ = cmp.row(routine, name, False)[0], cmp.row(routine, name, True)[0]
+            misses = cold.stalled("I-cache miss", "D-cache miss")
+            out.append(f"  {name} at L = {first}: cold {cold.clocks} = warm {warm_.clocks} + "
+                       f"{cold.stalled('I-cache miss')} I-cache + "
+                       f"{cold.stalled('D-cache miss')} D-cache miss clocks "
+                       f"{cold.clocks - warm_.clocks - misses:+d} (the empty BTB's "
+                       "mispredicts, less the stalls the misses hide)")
         last = cmp.lengths[-1]
         for name in cmp.kernels:
             cold, warm_ = cmp.row(routine, name, False)[-1], cmp.row(routine, name, True)[-1]

@@ -190,3 +190,17 @@ def test_the_article_tables_hold_what_was_published():
     part2 = article.TABLE1["Z-buffering integration, part II"]
     assert (part2.pairing_pct, part2.cpi, part2.clocks) == (92.86, 1.21, 34)
     assert round(part2.instructions) == 28  # 34 clocks at CPI 1.21
+
+
+def test_a_first_call_pays_the_misses_a_warm_one_does_not(bench):
+    """At L = 4 the whole difference between a first and a second call is the cold caches
+    and the empty BTB: the warm call has no miss clocks, the cold one both kinds, and
+    nothing else differs by more than the branch mispredicts (at most a few per call)."""
+    for routine in cycles.COMPARED:
+        cold, warm = ((bench.octave(4, 1, w) if routine == cycles.OCTAVE
+                       else bench.texture(routine, 4, w)) for w in (False, True))
+        assert warm.stalled("I-cache miss", "D-cache miss") == 0
+        assert cold.stalled("I-cache miss") > 0 and cold.stalled("D-cache miss") > 0
+        rest = cold.clocks - warm.clocks - cold.stalled("I-cache miss", "D-cache miss")
+        assert abs(rest) <= 20, (routine, rest)
+        assert (cold.instructions, cold.paired) == (warm.instructions, warm.paired)
