@@ -28,7 +28,10 @@ touches memory (or a GPR) issues only in U and pairs only with a register-only M
 instruction after it, so M such instructions need M slots of their own, and at most
 min(M, R) of the R register-only MMX instructions can share them.
 
-    python -m tools.pairing_bound asm/article/zbuf_part2.asm --region zbuf_section2 [--rename]
+    python -m tools.pairing_bound asm/article/zbuf_part2.asm --region zbuf_section2 [--no RULE]
+
+(--no switches a timing rule off, as `pentsim report --no` does: `--no mmx.external` asks
+what would pair if MMX memory forms paired like any other instruction.)
 """
 
 from __future__ import annotations
@@ -44,7 +47,7 @@ from pentsim.exec.machine import Trace
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Instr, Mem, Program
-from pentsim.timing import Options, make_model
+from pentsim.timing import RULES, Options, make_model
 from pentsim.timing.static import StaticInfo, static_info
 
 STACK_REG = "esp"
@@ -230,7 +233,9 @@ def counting_bound(b: Block, options: Options | None = None) -> tuple[int, int, 
 
 def report(path: Path, region: str, options: Options | None = None) -> str:
     program = assemble(path)
-    lines = [f"{path}: region {region}, pairing rules of pentsim's P55C model"]
+    off = sorted((options or Options()).disabled)
+    lines = [f"{path}: region {region}, pairing rules of pentsim's P55C model"
+             + (f" without {', '.join(off)}" if off else "")]
     for rename in (False, True):
         b = block(program, region, rename, options)
         bound = best_pairing(b)
@@ -248,6 +253,8 @@ def report(path: Path, region: str, options: Options | None = None) -> str:
                   f"  an order that reaches it ({checked}):"]
         lines += [f"    {b.instrs[p].loc.line:>4}  {b.instrs[p].text}" for p in bound.order]
     m, r, most = counting_bound(b, options)
+    if "mmx.external" in off:
+        return "\n".join(lines) + "\n"
     lines += ["", f"counting bound: {m} MMX instructions touch memory or a GPR (U only, one "
               f"slot each), {r} are register-only: at most {most} of {b.n} can pair "
               f"({100.0 * most / b.n:.2f} %) even with no dependences at all"]
@@ -261,9 +268,16 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "its dependences allow (exact search), with an order that reaches it.")
     parser.add_argument("file", type=Path, help="a listing (e.g. asm/article/zbuf_part2.asm)")
     parser.add_argument("--region", required=True, help="the PMMX-BEGIN region")
+    parser.add_argument("--no", action="append", default=[], metavar="RULE",
+                        help="switch a timing rule off (pentsim report --list-rules)")
     args = parser.parse_args(argv)
     try:
-        sys.stdout.write(report(args.file, args.region))
+        unknown = [r for r in args.no if r not in RULES]
+        if unknown:
+            raise PentsimError(f"unknown rule {', '.join(unknown)}",
+                               "pentsim report --list-rules lists them")
+        options = Options(disabled=frozenset(args.no))
+        sys.stdout.write(report(args.file, args.region, options))
     except PentsimError as e:
         print(e.render(), file=sys.stderr)
         return 2
