@@ -63,8 +63,8 @@ def parse_token(text: str) -> Token:
         value = int(t[:-1], 16) if t.endswith("h") else int(t, 0)
         return Token("imm", 4 if value > 0xFFFF else 2 if value > 0xFF else 1, value=value,
                      text=t)
-    if m := re.fullmatch(r"\[?\s*m(8|16|32|64|80)?\s*(?:\+\s*(\d+))?\s*\]?", t):
-        return Token("m", _SIZES.get(m[1] or "", 0), disp=int(m[2] or 0), text=t)
+    if m := re.fullmatch(r"\[?\s*m(\d+)?\s*(?:\+\s*(\d+))?\s*\]?", t):
+        return Token("m", int(m[1] or 0) // 8, disp=int(m[2] or 0), text=t)
     if re.fullmatch(r"\[[r0-9+*a-z_ ]+\]", t):  # LEA's address shape
         return Token("addr", name=t.replace(" ", ""), text=t)
     if t == "mm":
@@ -73,6 +73,8 @@ def parse_token(text: str) -> Token:
         return Token("st", 10, text="st")
     if t in ("st(i)", "sti"):
         return Token("sti", 10, text="st(i)")
+    if re.fullmatch(r"st\([1-7]\)", t):  # one named stack register
+        return Token("fixed", 10, name=t, text=t)
     if t in _FIXED:
         return Token("fixed", _FIXED[t], name=t, text=t)
     raise PentsimError(f"cannot read the operand {text.strip()!r}",

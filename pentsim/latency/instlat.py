@@ -12,9 +12,10 @@ compared line on a model and `report()` prints model against measured with the s
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from pentsim.latency.bench import Bench, Result, Setup, bench_for, measure
@@ -85,7 +86,10 @@ _DIVIDE = re.compile(r"^(I?DIV) (r\d+) (.*)$")
 _X87_PRECISION = re.compile(r"^(FDIV|FSQRT)(32|64|80)\s*(.*)$")
 _PREFIX_NOP = re.compile(r"^(?:(\d+)x )?0x66 NOP$")
 _POPS = {"pop", "popa", "popad", "popf", "popfd"}
-_TRIG = re.compile(r"^(FSIN|FCOS)80 \(([^)]*)\)\s*(\+ FADD)?$")
+# Single string reads and POPA/POPAD without PUSHA: each copy reads memory the one before
+# did not, and the measured excess is the board's L2 fill time (timing-rules.md finding 10).
+_STREAMS = re.compile(r"^(LODS|SCAS|CMPS)[BWD]$|^POPAD?$")
+_TRIG = re.compile(r"^(FSIN|FCOS)80 \(([^)]*)\)\s*(\+\s*FADD)?$")
 
 
 def benchmark(name: str) -> tuple[Bench | None, str]:
@@ -97,6 +101,10 @@ def benchmark(name: str) -> tuple[Bench | None, str]:
     parts = [p.strip() for p in re.split(r"\s*\+\s*(?![^\[]*\])|,\s*(?=FXCH)", n) if p.strip()]
     if _STORE.match(n) and len(parts) == 1:
         return None, "excluded: a store to memory (~7.6 clocks there: the board's write path)"
+    if _STREAMS.match(n):
+        return None, "excluded: streams through more memory than L1 holds (the excess over " \
+                     "the table is about one 27-clock L2 line fill per 32 bytes read: the " \
+                     "board's L2; docs/timing-rules.md finding 10)"
     if m := _PREFIX_NOP.match(n):
         return Bench((parse_form("NOP"),), Setup(prefixes66=int(m[1] or 1)),
                      latency=False), ""
@@ -125,15 +133,10 @@ def benchmark(name: str) -> tuple[Bench | None, str]:
 
 def _plain(text: str, setup: Setup | None = None) -> tuple[Bench | None, str]:
     try:
-        form = parse_form(_fill(text))
+        form = parse_form(text)
     except PentsimError as e:
         return None, f"not supported: {e.message}"
     return bench_for(form, setup or Setup()), ""
-
-
-def _fill(text: str) -> str:
-    """Operand-less spellings the file uses: x87 forms without operands take ST(0)."""
-    return text
 
 
 def _pair(parts: list[str]) -> tuple[Bench | None, str]:
@@ -185,14 +188,17 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
         form = parse_form(op)
     except PentsimError as e:
         return None, f"not supported: {e.message}"
-    value = _angle(argument)
-    unit = (form, parse_form("FADD st, st(1)")) if fadd else (form,)
-    return Bench(unit, Setup(st_values=(value,) + (0.0,) * 7)), ""
+    x = _angle(argument)
+    if not fadd:  # alone only where the result is the argument again: sin 0 = 0, cos x = x
+        return Bench((form,), Setup(st_values=(x,) * 8)), ""
+    # "+ FADD" puts the argument back for the next copy: FADD ST, ST(1) with ST(1) holding
+    # x - f(x), so every copy computes f of the same x
+    restore = x - (math.sin(x) if op == "FSIN" else math.cos(x))
+    unit = (form, parse_form("FADD st, st(1)"))
+    return Bench(unit, Setup(st_values=(x, restore) + (x,) * 6)), ""
 
 
 def _angle(text: str) -> float:
-    import math
-
     t = text.replace("...", "").strip()
     if "Pi" in t:
         k, _, d = t.partition("Pi")
@@ -232,8 +238,6 @@ def compare(lines: Iterable[Measured], options: Options) -> list[Line]:
 
 def _as_measured(bench: Bench, m: Measured) -> Bench:
     """Measure only what the file measured (no L where it has none)."""
-    from dataclasses import replace
-
     return replace(bench, latency=bench.latency and m.latency is not None,
                    throughput=m.throughput is not None)
 

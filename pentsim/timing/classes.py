@@ -235,10 +235,15 @@ _X87_NOTES = {
     "fnstsw": " (6 = 2 + a 4-clock wait after any FP instruction that integer instructions "
               "can fill, A00 §26.7: the model adds the wait)",
     "fstsw": " (as FNSTSW: 2 + the 4-clock wait after an FP instruction, A00 §26.7)",
+    **{m: " (a range in the table: its minimum)" for m in (
+        "fbld", "fbstp", "fprem", "fprem1", "fscale", "fxtract", "fnsave", "fsave", "frstor",
+        "fxam", "fsin", "fcos", "fsincos", "f2xm1", "fptan", "fpatan")},
+    **{m: " (no figure in the sources: FNSAVE's / FRSTOR's minimum)"
+       for m in ("fnstenv", "fstenv", "fldenv")},
 }
 _FX = frozenset({"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
-                 "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
-                 "fdivrp"})
+                 "fcompp", "fucom", "fucomp", "fucompp", "fchs", "fabs", "faddp", "fsubp",
+                 "fsubrp", "fmulp", "fdivp", "fdivrp"})
 
 
 # Zero operands finish early: FDIV 0/x 6 clocks, not overlapping the next divide; FSQRT(0)
@@ -247,6 +252,14 @@ _EARLY_FDIV = TimingClass("NP", 6, "P54C-M 587 (FDIV80 0.0/x: L 6, T 6)", unit="
                           int_overlap=5, fp_overlap=2, fx=True)
 _EARLY_FSQRT = TimingClass("NP", 4, "P54C-M 594 (FSQRT80 0.0: L 4, T 3)", unit="divider",
                            int_overlap=3, fp_overlap=2, divide_overlap=1)
+
+
+# FSIN of zero 16 clocks (P54C-M 600), FCOS of zero 18 (613: 19 with the FADD after it, one
+# clock more, as FSIN's 16 and 17 in lines 600-601 show).
+_EARLY_FSIN = TimingClass("NP", 16, "P54C-M 600 (FSIN80 0.0: L 16)", int_overlap=2,
+                          fp_overlap=2)
+_EARLY_FCOS = TimingClass("NP", 18, "P54C-M 613 (FCOS80 0.0 + FADD: L 19)", int_overlap=2,
+                          fp_overlap=2)
 
 
 def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
@@ -269,6 +282,15 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
                            "divide may start in its last clock, and a zero dividend takes 6 "
                            "(P54C-M 584-587)", unit="divider", int_overlap=clocks - 1,
                            fp_overlap=2, fx=True, divide_overlap=1, early=_EARLY_FDIV)
+    if m in ("fsin", "fcos"):  # 65-100 [A00 §28.2]; a zero argument: 16 / 18 [P54C-M]
+        return TimingClass("NP", 65, _X87 + " (65-100: the minimum); a zero argument "
+                           "finishes early (P54C-M 600, 613)", int_overlap=2, fp_overlap=2,
+                           early=_EARLY_FSIN if m == "fsin" else _EARLY_FCOS)
+    if m in ("fidiv", "fidivr"):  # 22/36/42 by precision, 38 clocks overlap integer code
+        clocks = {24: 22, 53: 36, 64: 42}[precision_bits]
+        return TimingClass("NP", clocks, _X87 + " (22/36/42 by precision control)",
+                           unit="divider", int_overlap=38 * clocks // 42, fp_overlap=2,
+                           divide_overlap=1)
     if m == "fsqrt":
         return TimingClass("NP", 70, _X87 + "; the next divide may start in its last clock, and "
                            "a zero operand takes 4 (P54C-M 591-594)", unit="divider",
@@ -281,6 +303,20 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
         "fiadd": (6, 2, 2), "fisub": (6, 2, 2), "fimul": (6, 2, 2), "ftst": (1, 0, 0),
         "frndint": (9, 0, 0), "fxch": (1, 0, 0), "fninit": (12, 0, 0),
         "finit": (12, 0, 0), "fwait": (1, 0, 0),
+        "fldl2t": (5, 2, 2), "fldl2e": (5, 2, 2), "fldlg2": (5, 2, 2), "fldln2": (5, 2, 2),
+        "fisubr": (6, 2, 2), "ficom": (4, 0, 0), "ficomp": (4, 0, 0), "fucom": (1, 0, 0),
+        "fucomp": (1, 0, 0), "fucompp": (1, 0, 0), "fxam": (17, 4, 0), "fnop": (1, 0, 0),
+        "fincstp": (2, 0, 0), "fdecstp": (2, 0, 0), "ffree": (2, 0, 0),
+        "fnclex": (6, 0, 0), "fclex": (6, 0, 0),
+        # ranges in the table: the minimum (the clocks depend on the operands)
+        "fbld": (48, 0, 0), "fbstp": (148, 0, 0), "fprem": (16, 2, 2), "fprem1": (20, 2, 2),
+        "fscale": (20, 5, 0), "fxtract": (12, 0, 0), "fnsave": (124, 0, 0),
+        "fsave": (124, 0, 0), "frstor": (70, 0, 0),
+        "fsincos": (89, 2, 2), "f2xm1": (53, 2, 2),
+        "fyl2x": (103, 2, 2), "fyl2xp1": (105, 2, 2), "fptan": (120, 36, 0),
+        "fpatan": (112, 2, 2),
+        # no figure of their own in the sources: FNSAVE's and FRSTOR's minima
+        "fnstenv": (124, 0, 0), "fstenv": (124, 0, 0), "fldenv": (70, 0, 0),
     }
     clocks, int_ov, fp_ov = fixed[m]
     note = _X87_NOTES.get(m, "")
