@@ -149,24 +149,7 @@ mb_quad:
         jnz   mb_quad
 ; PMMX-END
 mb_last:
-        mov   eax, DWORD PTR mbIdx
-        mov   ecx, DWORD PTR mbIdx+4
-        mov   ebx, eax
-        mov   edx, ecx
-        shr   ebx, 16
-        and   eax, 0FFFFh
-        shr   edx, 16
-        and   ecx, 0FFFFh
-        mov   eax, MarbleTable[eax*4]
-        mov   ebx, MarbleTable[ebx*4]
-        mov   ecx, MarbleTable[ecx*4]
-        mov   edx, MarbleTable[edx*4]
-        shl   ebx, 16
-        shl   edx, 16
-        or    eax, ebx
-        or    ecx, edx
-        mov   [esi-8], eax
-        mov   [esi-4], ecx
+INCLUDE marble_colours.inc          ; the last group (EDI = 0)
 mb_done:
         emms
         pop   edi
@@ -195,24 +178,7 @@ SIMD_Marble_UV PROC NEAR
         jmp   mbuv_first
 mbuv_quad:
 ; PMMX-BEGIN marble_uv_loop
-        mov   eax, DWORD PTR mbIdx      ; group k's indices
-        mov   ecx, DWORD PTR mbIdx+4
-        mov   ebx, eax
-        mov   edx, ecx
-        shr   ebx, 16
-        and   eax, 0FFFFh
-        shr   edx, 16
-        and   ecx, 0FFFFh
-        mov   eax, MarbleTable[eax*4]
-        mov   ebx, MarbleTable[ebx*4]
-        mov   ecx, MarbleTable[ecx*4]
-        mov   edx, MarbleTable[edx*4]
-        shl   ebx, 16
-        shl   edx, 16
-        or    eax, ebx
-        or    ecx, edx
-        mov   [esi+edi-8], eax
-        mov   [esi+edi-4], ecx
+INCLUDE marble_colours.inc          ; group k
 mbuv_first:
         movq  mm4, [ebp]                ; | U(4k+1) | U(4k+3) |  (group k+1)
         movq  mm5, mm4
@@ -244,24 +210,7 @@ mbuv_first:
         add   edi, 8
         jnz   mbuv_quad
 ; PMMX-END
-        mov   eax, DWORD PTR mbIdx      ; the last group
-        mov   ecx, DWORD PTR mbIdx+4
-        mov   ebx, eax
-        mov   edx, ecx
-        shr   ebx, 16
-        and   eax, 0FFFFh
-        shr   edx, 16
-        and   ecx, 0FFFFh
-        mov   eax, MarbleTable[eax*4]
-        mov   ebx, MarbleTable[ebx*4]
-        mov   ecx, MarbleTable[ecx*4]
-        mov   edx, MarbleTable[edx*4]
-        shl   ebx, 16
-        shl   edx, 16
-        or    eax, ebx
-        or    ecx, edx
-        mov   [esi-8], eax
-        mov   [esi-4], ecx
+INCLUDE marble_colours.inc          ; the last group (EDI = 0)
 mbuv_done:
         emms
         pop   ebp

@@ -56,8 +56,8 @@ MUTANTS = {
     "tuned: linear wood 11 R": ("tuned", "simd_wood.asm", "wood10x15   DQ  000A000F000A000Fh",
                                 "wood10x15   DQ  000B000F000B000Fh", "wood linear"),
     "tuned: the last group's colours": ("tuned", "simd_marble.asm",
-                                        "        mov   [esi-4], ecx\nmb_done:",
-                                        "        nop\nmb_done:", "marble"),
+                                        "mb_last:\nINCLUDE marble_colours.inc",
+                                        "mb_last:", "marble"),
 }
 SCENE["wood linear"] = Scene("wood", 24, 6, variant="linear")
 
