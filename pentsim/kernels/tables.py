@@ -43,6 +43,8 @@ from functools import cache
 
 import numpy as np
 
+from pentsim.masm.program import Program
+
 FORMATS = ("565", "555")
 SQRT_ENTRIES = 2048
 WOOD_ENTRIES = 6000
@@ -75,6 +77,13 @@ def sqrt_table() -> np.ndarray:
     """sqrtTable[i] = floor(sqrt(i << 10)) = floor(32 sqrt(i)), i < 2048 (uint16)."""
     i = np.arange(SQRT_ENTRIES, dtype=np.float64)
     return np.floor(np.sqrt(i * 1024.0)).astype(np.uint16)
+
+
+def sqrt10_table(sqrt: np.ndarray) -> np.ndarray:
+    """sqrt10Table[q] = 10 (sqrtTable[q] mod 1024): the tuned SIMD_Wood_Sqrt's radius
+    term of the wood index, 10 R with R wrapped (asm/kernels/simd_wood.asm), folded into
+    the table it reads anyway (uint16: at most 10230)."""
+    return (10 * (sqrt.astype(np.int64) & 0x3FF)).astype(np.uint16)
 
 
 def smoothstep(a: float, b: float, x: np.ndarray) -> np.ndarray:
@@ -156,6 +165,15 @@ def grad_table(lat: Lattice) -> np.ndarray:
     return (g[:, 0] | (g[:, 1] << 16)).astype(np.uint32)
 
 
+def grad_pairs(grad: np.ndarray) -> np.ndarray:
+    """`gradPairs[k]` = gradTable[k] | gradTable[k+1] << 32: the two corners the tuned
+    SIMD_Octave reads with one MOVQ, 8-aligned whatever the parity of k (gradTable's pair
+    at an odd k straddles a qword: a misaligned access). The last entry's upper half
+    repeats the lattice (k + 1 mod 256), as gradTable does."""
+    nxt = np.concatenate([grad[1:], grad[:1]]).astype(np.uint64)
+    return (grad.astype(np.uint64) | (nxt << np.uint64(32))).astype(np.uint64)
+
+
 @dataclass(frozen=True)
 class Tables:
     """Everything the kernels read, for one pixel format."""
@@ -170,9 +188,39 @@ class Tables:
     grad: np.ndarray
 
     def symbols(self) -> dict[str, np.ndarray]:
-        """Data symbol of the asm -> the array the harness writes there."""
-        return {"sqrtTable": self.sqrt, "woodTable": self.wood, "MarbleTable": self.marble,
-                "grayTable": self.gray, "perm": self.perm, "gradTable": self.grad}
+        """Data symbol of the asm -> the array the harness writes there (its values; the
+        layout in memory is the listing's, see `images`)."""
+        return {"sqrtTable": self.sqrt, "sqrt10Table": sqrt10_table(self.sqrt),
+                "woodTable": self.wood, "MarbleTable": self.marble,
+                "grayTable": self.gray, "perm": self.perm, "octPerm": self.perm,
+                "gradTable": self.grad, "gradPairs": grad_pairs(self.grad)}
+
+    def images(self, program: Program) -> dict[str, np.ndarray]:
+        """The tables as `program` declares them: each symbol it defines, its entries
+        zero-extended to the element size of its declaration (the first kernels declare
+        `MarbleTable DW`, the tuned ones `MarbleTable DD`: one colour per DWORD, so a
+        lookup is a plain 32-bit MOV). The values are the same either way; only the
+        layout is the listing's choice. A declaration too small for its table, or an
+        element narrower than the values, is an error here rather than a wrong image."""
+        out = {}
+        declared = {k.lower(): s for k, s in program.symbols.items()}
+        for name, values in self.symbols().items():
+            symbol = declared.get(name.lower())
+            if symbol is None or symbol.kind != "data":
+                continue
+            width = symbol.size
+            if width not in _WIDTHS or width < values.dtype.itemsize:
+                raise ValueError(f"{name} is declared with {width}-byte entries; "
+                                 f"its values need {values.dtype.itemsize}")
+            image = values.astype(_WIDTHS[width])
+            if image.nbytes > symbol.length:
+                raise ValueError(f"{name} holds {symbol.length} bytes; its table needs "
+                                 f"{image.nbytes}")
+            out[name] = image
+        return out
+
+
+_WIDTHS = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
 
 
 @cache
