@@ -27,7 +27,9 @@ How it runs:
   fault, so its message (instruction, address, nearest symbol) is the scalar one; the
   batch adds the lane. `scalar_steps` counts these lane-steps.
 - Traces: a batch records none. What needs a Trace (`render --report`, the timing model)
-  runs the scalar engine.
+  runs the scalar engine. A call can list every lane's memory accesses, though
+  (`log_accesses`, `exec/lane_access.py`): what a sampled timing replays into its data
+  cache for the calls it does not time.
 
 The API follows `Machine`: `add_buffer`, `write` (the same bytes in every lane) and
 `write_lanes` (a row per lane), `read`, `set_register`, `call` with per-lane arguments, and
@@ -43,6 +45,7 @@ import numpy as np
 
 from pentsim.exec.compile import RETURN_SENTINEL
 from pentsim.exec.faults import ExecFault, Halt, StepLimit
+from pentsim.exec.lane_access import AccessLog
 from pentsim.exec.lane_compile import build_lanes
 from pentsim.exec.lane_memory import LaneMemory
 from pentsim.exec.lane_operands import HALTED, Diverge, LaneContext, NeedsScalar
@@ -65,6 +68,7 @@ class BatchResult:
     steps: np.ndarray  # int64 per lane (a faulted lane's count stops at its fault)
     faults: dict[int, ExecFault] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    accesses: AccessLog | None = None  # every lane's memory accesses, when asked for
 
     def raise_first(self) -> None:
         """Raise the fault of the lowest faulting lane, if any lane faulted."""
@@ -200,9 +204,10 @@ class Batch:
     # ---- calls ---------------------------------------------------------------------------
     def call(self, entry: str | None = None, args: Sequence[int | np.ndarray] = (),
              regs: Mapping[str, int | np.ndarray] | None = None,
-             max_steps: int = DEFAULT_MAX_STEPS) -> BatchResult:
+             max_steps: int = DEFAULT_MAX_STEPS, log_accesses: bool = False) -> BatchResult:
         """Call `entry` in every lane like a cdecl function (arguments: one value, or one
-        per lane) and run until every lane has returned or faulted."""
+        per lane) and run until every lane has returned or faulted. `log_accesses`: list
+        every lane's memory accesses in `result.accesses` (an AccessLog)."""
         pc = self.scalar.entry_index(entry)
         for name, value in (regs or {}).items():
             self.set_register(name, value)
@@ -214,7 +219,12 @@ class Batch:
         self.state.gpr[4] = np.full(self.lanes, esp, np.uint32)
         result = BatchResult(np.zeros(self.lanes, np.int64))
         warned = len(self.scalar.state.warnings)
-        self._run(pc, max_steps, result)
+        if log_accesses:
+            result.accesses = self.memory.log = AccessLog(self.lanes)
+        try:
+            self._run(pc, max_steps, result)
+        finally:
+            self.memory.log = None
         result.warnings = self.scalar.state.warnings[warned:]
         return result
 
@@ -303,6 +313,8 @@ class Batch:
         st.sync_sexp()
         st.settle()
         real, lanes = self._real, self._slot_lane[:self._real].tolist()
+        if self.memory.log is not None:
+            self.memory.log.unlogged.update(lanes)
         op, cpu = machine.ops[index], machine.state
         regions = list(zip(machine.memory.regions, self.memory.regions))
         lazy = st.lazy

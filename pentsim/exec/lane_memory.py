@@ -21,12 +21,17 @@ that caches its row indices checks it.
 The scalar fallback runs one lane through the scalar closures on `Region`s whose data are
 memoryviews of that lane's rows (`lane_view`), so it reads and writes the batch's memory
 in place.
+
+`log`: while an `exec/lane_access.AccessLog` is attached (a call that lists its accesses),
+every memory operand of the lane code adds its access to it; `slot_lane` is the mapping
+the log needs to tell the lanes apart.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from pentsim.exec.lane_access import AccessLog
 from pentsim.exec.memory import MemoryFault
 from pentsim.masm.errors import PentsimError
 
@@ -75,6 +80,8 @@ class LaneMemory:
         self.lanes = lanes
         self.regions: list[LaneRegion] = []
         self.version = 0
+        self.slot_lane = np.arange(lanes)  # the lane each slot holds (set_slots)
+        self.log: AccessLog | None = None  # see the module docstring
 
     def add_region(self, name: str, base: int, data: int | bytes, writable: bool = True
                    ) -> LaneRegion:
@@ -104,6 +111,7 @@ class LaneMemory:
         """Point every slot at its lane's rows (see the module docstring)."""
         for r in self.regions:
             np.take(r.lane_base, slot_lane, out=r.slot_base)
+        self.slot_lane = slot_lane
         self.version += 1
 
     # ---- whole-range access by lane (the API's reads and writes) ------------------------

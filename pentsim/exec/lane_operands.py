@@ -95,7 +95,9 @@ class MemSite:
     of the region's view of its own size; a misaligned one is `parts` elements of the
     widest granule every slot's offset is aligned to (an 8-byte read at offsets that are
     multiples of 4 is two dwords), gathered as a row and viewed as one value. An operand
-    without registers has one offset, its location cached per slot mapping.
+    without registers has one offset, its location cached per slot mapping. With an
+    access log attached to the memory, `read` and `write` add each access to it
+    (`exec/lane_access.py`).
     """
 
     __slots__ = ("mem", "size", "write_access", "memory", "region", "k", "limit", "amask",
@@ -176,12 +178,18 @@ class MemSite:
 
     def read(self, where: tuple[np.ndarray, np.ndarray, int]) -> np.ndarray:
         view, idx, parts = where
+        log = self.memory.log
+        if log is not None:
+            log.add(self.region, view, idx, parts, self.size, False, self.memory.slot_lane)
         if parts == 1:
             return view[idx]
         return view[idx].view(self.dtype).reshape(-1)
 
     def write(self, where: tuple[np.ndarray, np.ndarray, int], value) -> None:
         view, idx, parts = where
+        log = self.memory.log
+        if log is not None:
+            log.add(self.region, view, idx, parts, self.size, True, self.memory.slot_lane)
         if parts == 1:
             view[idx] = value
             return

@@ -56,6 +56,7 @@ class _Scalar:
     fields: dict[str, object]
     regions: dict[str, bytes]
     warnings: list[str]
+    accesses: list[tuple[int, int, bool]] | None = None  # the Trace's, when traced
 
 
 def _fields(cpu: CpuState) -> dict[str, object]:
@@ -94,9 +95,10 @@ def run_both(program: Program, entry: str | None, lanes: Sequence[Lane],
 
 
 def scalar_runs(program: Program, entry: str | None, lanes: Sequence[Lane],
-                max_steps: int = DEFAULT_MAX_STEPS) -> list[_Scalar]:
-    """Each lane alone on one scalar Machine, reset to its start before each lane."""
-    m = Machine(program)
+                max_steps: int = DEFAULT_MAX_STEPS, trace: bool = False) -> list[_Scalar]:
+    """Each lane alone on one scalar Machine, reset to its start before each lane (with
+    `trace`, each run's memory accesses in order, from its Trace)."""
+    m = Machine(program, trace=trace)
     start = [bytes(r.data) for r in m.memory.regions]
     out = []
     for lane in lanes:
@@ -104,14 +106,17 @@ def scalar_runs(program: Program, entry: str | None, lanes: Sequence[Lane],
             region.data[:] = data
         _reset(m.state)
         _setup_machine(m, lane)
+        accesses = None
         try:
             r = m.call(entry, lane.args, max_steps=max_steps)
             steps, fault = r.steps, None
+            if r.trace is not None:
+                accesses = [a for _, step, _ in r.trace.steps for a in step]
         except ExecFault as e:
             steps, fault = None, e.render()
         out.append(_Scalar(steps, fault, _fields(m.state),
                            {r.name: bytes(r.data) for r in m.memory.regions},
-                           list(m.state.warnings)))
+                           list(m.state.warnings), accesses))
     return out
 
 
