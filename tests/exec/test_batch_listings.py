@@ -23,7 +23,8 @@ import pytest
 
 from pentsim import load
 from pentsim.isa.registers import GPR32
-from pentsim.kernels.harness import load_passes
+from pentsim.kernels.harness import load_kernels
+from pentsim.kernels.registry import KERNEL_SETS
 from pentsim.scene.software import RecordLayout, load_scene
 from tests.exec.lanes_check import Lane, run_both
 from tests.kernels import test_unicorn as passes_inputs
@@ -52,12 +53,14 @@ def _check(program, entry: str, make, lanes: int = LANES) -> None:
 @pytest.mark.parametrize("entry", sorted(listings.LISTINGS))
 def test_listing(entry: str) -> None:
     path, inputs = listings.LISTINGS[entry]
-    _check(load(ROOT / path), entry, inputs)
+    _check(load(ROOT / path), entry.split()[0], inputs)  # "perspective_setup (first)"
 
 
+@pytest.mark.parametrize("kernels", sorted(KERNEL_SETS))
 @pytest.mark.parametrize("entry", passes_inputs.PLAIN + passes_inputs.PERSPECTIVE)
-def test_pass(entry: str) -> None:
-    _check(load_passes(), entry, lambda rng: passes_inputs._inputs(rng, entry), lanes=16)
+def test_pass(entry: str, kernels: str) -> None:
+    program = load_kernels(kernels)
+    _check(program, entry, lambda rng: passes_inputs._inputs(rng, entry, program), lanes=16)
 
 
 @functools.cache
@@ -115,5 +118,6 @@ def test_every_runnable_listing_is_run() -> None:
                 if listings._runnable(p)}
     assert runnable == files
     assert set(listings.COVERED_ELSEWHERE) == {"asm/kernels/passes.asm",
+                                               "asm/kernels/first/passes.asm",
                                                "asm/kernels/variants/variants.asm",
                                                "asm/kernels/scene.asm"}
