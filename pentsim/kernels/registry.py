@@ -91,14 +91,16 @@ class KernelSet:
     name: str
     listing: str  # the program, relative to asm/ (pentsim.listings.listing)
     describe: str
+    scene_listing: str  # the scene's software thread over these kernels (`pentsim scene`)
 
 
 KERNEL_SETS = {k.name: k for k in (
     KernelSet("tuned", "kernels/passes.asm",
               "scheduled for the U/V pipes: software-pipelined loops, DWORD colour tables, "
-              "no prefixes or MOVZX in the loops (the default)"),
+              "no prefixes or MOVZX in the loops (the default)", "kernels/scene.asm"),
     KernelSet("first", "kernels/first/passes.asm",
-              "as first written, from the article's prose, before any scheduling"),
+              "as first written, from the article's prose, before any scheduling",
+              "kernels/first/scene.asm"),
 )}
 DEFAULT_KERNELS = "tuned"
 

@@ -92,7 +92,7 @@ def simd_octave(t: Tables, u: int, v: int, du: int, dv: int, quads: int, octaves
 
     `buf` (uint16, 4*quads words) is added to, like the asm's; None means zeros.
     """
-    out = _start(buf, quads)
+    out = _start(buf, (4 * quads,))
     k = np.arange(quads, dtype=np.int64)
     for o in range(octaves):
         uo, vo, duo, dvo = (u32(int(x) << o) for x in (u, v, du, dv))
@@ -106,19 +106,21 @@ def simd_octave(t: Tables, u: int, v: int, du: int, dv: int, quads: int, octaves
 
 def simd_octave_uv(t: Tables, pairs_u: np.ndarray, pairs_v: np.ndarray, octaves: int,
                    buf: np.ndarray | None = None) -> np.ndarray:
-    """SIMD_Octave_UV: the coordinates of pixels 4k+1, 4k+3 given as pairs (quads, 2)."""
+    """SIMD_Octave_UV: the coordinates of pixels 4k+1, 4k+3 given as pairs (quads, 2).
+    Leading axes are separate calls, each with its own buffer (spans, quads, 2) -> (spans,
+    4 quads): the scene's twin computes a frame's spans in one call."""
     pu, pv = u32(pairs_u), u32(pairs_v)
-    out = _start(buf, len(pu))
+    out = _start(buf, (*pu.shape[:-2], 4 * pu.shape[-2]))
     for o in range(octaves):
-        n_a = octave_noise(t, u32(pu[:, 0] << o), u32(pv[:, 0] << o))
-        n_b = octave_noise(t, u32(pu[:, 1] << o), u32(pv[:, 1] << o))
+        n_a = octave_noise(t, u32(pu[..., 0] << o), u32(pv[..., 0] << o))
+        n_b = octave_noise(t, u32(pu[..., 1] << o), u32(pv[..., 1] << o))
         _add_octave(out, n_a, n_b, o)
     return out.astype(np.uint16)
 
 
-def _start(buf: np.ndarray | None, quads: int) -> np.ndarray:
+def _start(buf: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray:
     if buf is None:
-        return np.zeros(4 * quads, dtype=np.int64)
+        return np.zeros(shape, dtype=np.int64)
     return np.asarray(buf, dtype=np.int64).copy()
 
 

@@ -8,7 +8,8 @@ reference functions of the routines the scene pass calls:
 
   sceneSetup      `ftol.fast_ftol` of each REAL4 (FLD / FISTP, round to nearest even)
   perspSetup      `perspective.pair_sequence` (uv_out)
-  SIMD_Octave_UV  `noise.simd_octave_uv`, then pixel 0 = pixel 1
+  SIMD_Octave_UV  `noise.simd_octave_uv`, then pixel 0 = pixel 1 (all the spans of a frame
+                  in one call, `turbulence`)
   SIMD_*_UV       `textures.table_coords`, then the colour twin (`textures.marble_twin`,
                   `textures.wood`)
   SIMD_Light      `light` below
@@ -67,19 +68,45 @@ def span_ints(span: np.void) -> np.ndarray:
     return ftol.fast_ftol(span["floats"]).astype(np.int64)
 
 
-def span_colours(span: np.void, colour: Twin, variant: str, octaves: int, effect: int,
-                 t: tab.Tables) -> np.ndarray:
-    """The Num_Pix colours a scene pass hands to scanlineOut."""
+def span_pairs(span: np.void) -> tuple[np.ndarray, np.ndarray]:
+    """perspSetup's uv_out for a span: the U and the V pairs (quads, 2) of pixels 4k+1 and
+    4k+3, int64."""
+    quads = textures.align(int(span["n"])) // 4
+    u, v, du, dv, ddu, ddv = (int(x) for x in span_ints(span)[:6])
+    pu, _ = perspective.pair_sequence(u, du, ddu, quads)
+    pv, _ = perspective.pair_sequence(v, dv, ddv, quads)
+    return pu.astype(np.int64), pv.astype(np.int64)
+
+
+def turbulence(pairs: list[tuple[np.ndarray, np.ndarray]], octaves: int,
+               t: tab.Tables) -> list[np.ndarray]:
+    """SIMD_Octave_UV on each span's pairs, then pixel 0 = pixel 1 (int64 words): one call
+    for all the spans of a frame, a span a row padded to the longest (a row's words depend
+    on nothing after them)."""
+    quads = max((len(pu) for pu, _ in pairs), default=0)
+    pu = np.zeros((len(pairs), quads, 2), np.int64)
+    pv = np.zeros_like(pu)
+    for k, (a, b) in enumerate(pairs):
+        pu[k, :len(a)], pv[k, :len(b)] = a, b
+    words = noise.simd_octave_uv(t, pu, pv, octaves).astype(np.int64)
+    out = []
+    for k, (a, _) in enumerate(pairs):
+        turb = words[k, :4 * len(a)].copy()
+        if len(turb):
+            turb[0] = turb[1]
+        out.append(turb)
+    return out
+
+
+def span_colours(span: np.void, pairs: tuple[np.ndarray, np.ndarray], turb: np.ndarray,
+                 colour: Twin, variant: str, effect: int, t: tab.Tables) -> np.ndarray:
+    """The Num_Pix colours a scene pass hands to scanlineOut, from the span's pairs and
+    turbulence."""
     n = int(span["n"])
-    aligned = textures.align(n)
-    if aligned == 0:
+    if textures.align(n) == 0:
         return np.zeros(0, dtype=np.uint16)
-    u, v, du, dv, ddu, ddv, _, _, spec, dspec = (int(x) for x in span_ints(span))
-    pu, _ = perspective.pair_sequence(u, du, ddu, aligned // 4)
-    pv, _ = perspective.pair_sequence(v, dv, ddv, aligned // 4)
-    pu, pv = pu.astype(np.int64), pv.astype(np.int64)
-    turb = noise.simd_octave_uv(t, pu, pv, octaves).astype(np.int64)
-    turb[0] = turb[1]
+    pu, pv = pairs
+    spec, dspec = (int(x) for x in span_ints(span)[8:10])
     colours = colour(textures.table_coords(pu), textures.table_coords(pv), turb, variant, t)
     if effect:
         colours = light(colours, colours if effect == 1 else turb, spec, dspec, effect)
@@ -90,12 +117,13 @@ def draw_spans(spans: Iterable[np.ndarray], colour: Twin, variant: str, octaves:
                effect: int, screen: np.ndarray, zbuf: np.ndarray, t: tab.Tables) -> None:
     """Merge every span (one array per triangle, in drawing order) into `screen` and
     `zbuf`, in place."""
-    for triangle in spans:
-        for span in triangle:
-            n = int(span["n"])
-            colours = span_colours(span, colour, variant, octaves, effect, t)
-            y, x0 = int(span["y"]), int(span["x0"])
-            at = (y, slice(x0, x0 + n))
-            z, dz = (int(x) for x in span_ints(span)[6:8])
-            merged = zbuffer.scanline(z, dz, colours, screen[at], zbuf[at])
-            screen[at], zbuf[at] = merged.screen, merged.zbuf
+    every = [span for triangle in spans for span in triangle]
+    pairs = [span_pairs(span) for span in every]
+    for span, uv, turb in zip(every, pairs, turbulence(pairs, octaves, t), strict=True):
+        n = int(span["n"])
+        colours = span_colours(span, uv, turb, colour, variant, effect, t)
+        y, x0 = int(span["y"]), int(span["x0"])
+        at = (y, slice(x0, x0 + n))
+        z, dz = (int(x) for x in span_ints(span)[6:8])
+        merged = zbuffer.scanline(z, dz, colours, screen[at], zbuf[at])
+        screen[at], zbuf[at] = merged.screen, merged.zbuf

@@ -37,9 +37,10 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
+from itertools import chain
 from typing import TextIO
 
 from pentsim.charts.simulator import Config, Measurement, ScanlineCost
@@ -215,16 +216,21 @@ def warm_data_cache(model: object, trace: Trace) -> None:
     """Replay a Trace's memory accesses into a model's L1 data cache, in order, as the
     model's own run would touch it (reads allocate, writes do not), without timing them.
     Models without a data cache (count, pairing) or with `cache.data` off ignore it."""
+    warm_accesses(model, chain.from_iterable(step for _, step, _ in trace.steps))
+
+
+def warm_accesses(model: object, accesses: Iterable[tuple[int, int, bool]]) -> None:
+    """`warm_data_cache` from the accesses themselves, (address, size, is_write) in order:
+    a call that ran without a Trace but listed them (a batch lane's `AccessLog`)."""
     dcache = getattr(model, "dcache", None)
     if dcache is None or not getattr(model, "on", {}).get("cache.data", False):
         return
     read, write = dcache.read, dcache.write
-    for _, accesses, _ in trace.steps:
-        for address, size, is_write in accesses:
-            if is_write:
-                write(address, size)
-            else:
-                read(address, size)
+    for address, size, is_write in accesses:
+        if is_write:
+            write(address, size)
+        else:
+            read(address, size)
 
 
 def _traced_twin(machine: Machine) -> Machine:
@@ -385,4 +391,4 @@ def report_render(machine: TimedKernelMachine | None, out: TextIO | None = None)
 __all__ = ["AUTO_CHECK_PIXELS", "Estimate", "RowTiming", "TimedKernelMachine",
            "add_report_options", "chart_points", "error_points", "extrapolate",
            "parse_sample", "points_from_costs", "report_machine", "report_render",
-           "report_text", "sample_sweep", "warm_data_cache"]
+           "report_text", "sample_sweep", "warm_accesses", "warm_data_cache"]

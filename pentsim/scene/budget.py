@@ -40,15 +40,16 @@ the proportions of the timed ones.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
 
 import numpy as np
 
-from pentsim.exec.machine import CallResult
+from pentsim.exec.machine import CallResult, Trace
 from pentsim.kernels import registry
 from pentsim.masm import Program
-from pentsim.render.sampling import warm_data_cache
+from pentsim.render.sampling import warm_accesses, warm_data_cache
 from pentsim.scene.geometry import Frame
 from pentsim.timing import Options, make_model
 from pentsim.timing.timeline import Timeline
@@ -200,33 +201,54 @@ class SoftwareTimer:
     def begin_frame(self, frame: Frame) -> None:
         self.frames.append(FrameCost(frame.index, frame.span_count, frame.pixels))
 
-    def _cost(self, kind: str, result: CallResult, pixels: int, records: int,
-              timed: bool) -> None:
-        trace = result.trace
-        if trace is None:
-            raise ValueError("the software thread must run with trace=True to be timed")
-        cost = CallCost(kind, pixels, records, result.steps,
-                        cold=kind not in self._kinds_seen)
+    def _checking(self) -> bool:
+        return self.check_model is not None and len(self.frames) <= self.check_frames
+
+    def _cost(self, kind: str, steps: int, trace: Trace | None, pixels: int, records: int,
+              timed: bool, accesses: Iterable[tuple[int, int, bool]] = ()) -> None:
+        """One call: timed from its Trace, or its Trace (else `accesses`) warming the
+        data cache; and measured by the checking model on checked frames."""
+        if trace is None and (timed or self._checking()):
+            raise ValueError("a timed call needs its Trace: run the software thread with "
+                             "trace=True")
+        cost = CallCost(kind, pixels, records, steps, cold=kind not in self._kinds_seen)
         self._kinds_seen.add(kind)
         if timed:
             timeline = self.model.run(trace)
             cost.clocks = timeline.clocks
             cost.routines = by_routine(timeline, self.routine)
-        else:
+        elif trace is not None:
             warm_data_cache(self.model, trace)
-        if self.check_model is not None and len(self.frames) <= self.check_frames:
+        else:
+            warm_accesses(self.model, accesses)
+        if self._checking():
             cost.measured = self.check_model.run(trace).clocks
         elif self.k == 1:
             cost.measured = cost.clocks
         self.frames[-1].calls.append(cost)
 
     def setup(self, result: CallResult, records: int) -> None:
-        self._cost("setup", result, 0, records, timed=True)
+        self._cost("setup", result.steps, result.trace, 0, records, timed=True)
+
+    def traced(self) -> bool:
+        """Whether the next scene-pass call needs its Trace: it is timed, or its frame is
+        checked. The others may run without one (`span_untraced`)."""
+        return self._spans_seen % self.k == 0 or self._checking()
 
     def span(self, result: CallResult, pixels: int) -> None:
         timed = self._spans_seen % self.k == 0
         self._spans_seen += 1
-        self._cost("span", result, pixels, 1, timed)
+        self._cost("span", result.steps, result.trace, pixels, 1, timed)
+
+    def span_untraced(self, steps: int, accesses: Iterable[tuple[int, int, bool]],
+                      pixels: int) -> None:
+        """A scene-pass call that ran without a Trace (`traced()` was False): its
+        `steps` and its memory accesses in order, which warm the data cache as its Trace
+        would have."""
+        if self.traced():
+            raise ValueError("this call is timed or checked: it needs its Trace")
+        self._spans_seen += 1
+        self._cost("span", steps, None, pixels, 1, False, accesses)
 
 
 # ---- the numbers a report shows ------------------------------------------------------------

@@ -10,14 +10,15 @@ calls sceneSetup once (the fast_ftol conversions, x87) and the scene pass once p
 
 Each call is one `Machine.call`; an `observer` (the frame budget's timer) receives every
 call's result with what it drew. The spans of a frame never share a pixel (the object is
-convex and its back faces are culled), and each span's inputs are one record, so a
-batched engine can run many span calls as lanes of one batch; the order only matters for
-the data cache the timing model sees.
+convex and its back faces are culled), and each span's inputs are one record, so
+`pentsim.scene.batched.BatchedThread` runs them as the lanes of a batch instead (the
+default engine); the order only matters for the data cache the timing model sees.
+`thread(engine, ...)` makes either.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import cache
 from typing import Protocol
@@ -26,21 +27,32 @@ import numpy as np
 
 from pentsim.exec import Machine
 from pentsim.exec.machine import CallResult
+from pentsim.kernels.registry import DEFAULT_KERNELS, kernel_set
 from pentsim.kernels.tables import tables
 from pentsim.listings import listing
 from pentsim.masm import Program, assemble
 from pentsim.reference.scene import KA_Q8, KDS_Q8
 from pentsim.scene.geometry import SPAN, SPAN_FIELDS, Frame, SceneSpec
 
-SCENE_LISTING = "kernels/scene.asm"
 SETUP = "sceneSetup"
 FORMAT = "565"  # SIMD_Light unpacks RGB565
 
 
 @cache
-def load_scene() -> Program:
-    """scene.asm (with passes.asm) assembled, once per process."""
-    return assemble(listing(SCENE_LISTING))
+def load_scene(kernels: str = DEFAULT_KERNELS) -> Program:
+    """The scene's program over a kernel set (`registry.KERNEL_SETS`): scene.asm with the
+    tuned passes.asm, or first/scene.asm with the first-written ones; once per process."""
+    return assemble(listing(kernel_set(kernels).scene_listing))
+
+
+def scene_data(spec: SceneSpec, program: Program) -> dict[str, np.ndarray]:
+    """What the harness writes into the program's data before the first call: the texture
+    tables of the scene's seed, laid out as the program declares them, and the lighting
+    constants of the twin (Ka and Kds << 4, Q8, in every word)."""
+    data = dict(tables(FORMAT, spec.seed).images(program))
+    data["lightKa"] = np.full(4, KA_Q8, dtype=np.int16)
+    data["lightKds"] = np.full(4, KDS_Q8 << 4, dtype=np.int16)
+    return data
 
 
 @dataclass(frozen=True)
@@ -74,11 +86,18 @@ class RecordLayout:
 
 
 class CallObserver(Protocol):
-    """What the frame budget's timer is told about each call of a frame."""
+    """What the frame budget's timer is told about each call of a frame, in call order.
+
+    `span` gets a traced call; a driver that runs span calls without a Trace (the batched
+    one) asks `traced()` before each span call and, when it is False, may hand over the
+    call's memory accesses instead (`span_untraced`)."""
 
     def begin_frame(self, frame: Frame) -> None: ...
     def setup(self, result: CallResult, records: int) -> None: ...
     def span(self, result: CallResult, pixels: int) -> None: ...
+    def traced(self) -> bool: ...
+    def span_untraced(self, steps: int, accesses: Iterable[tuple[int, int, bool]],
+                      pixels: int) -> None: ...
 
 
 class SoftwareThread:
@@ -88,10 +107,8 @@ class SoftwareThread:
         self.spec = spec
         self.program = program if program is not None else load_scene()
         self.machine = Machine(self.program, trace=trace)
-        for name, data in tables(FORMAT, spec.seed).images(self.program).items():
+        for name, data in scene_data(spec, self.program).items():
             self.machine.write(name, data)
-        self.machine.write("lightKa", np.full(4, KA_Q8, dtype=np.int16))
-        self.machine.write("lightKds", np.full(4, KDS_Q8 << 4, dtype=np.int16))
         self.layout = RecordLayout.of(self.program)
         pixels = spec.width * spec.height
         self.screen = self.machine.add_buffer("frameScreen", 2 * pixels)
