@@ -12,14 +12,15 @@ The triangles' sceneSetup calls (x87, which a batch would run lane by lane) run 
 SoftwareThread, one call per triangle, as in the scalar engine.
 
 The frame budget sees what it sees from SoftwareThread.draw, to the clock
-(tests/scene/test_engines.py): the observer (`budget.SoftwareTimer`) is told about every
-call in the scalar engine's order, and gets the set-up calls' Traces (they are timed); for
-each span call it times or checks (`observer.traced()`) the scalar thread runs that call
-again, with a Trace, on the same record and the same screen words (a span call reads
-nothing that another span call of its frame writes); for the others it gets the lane's
-memory accesses (`Batch.call(log_accesses=True)`), translated from the lane's record and
-span words to the addresses the scalar thread uses for them. A lane that ran a step
-through the batch's scalar fallback has no access list; its call runs again with a Trace.
+(tests/scene/test_budget.py, "both engines"): the observer (`budget.SoftwareTimer`) is
+told about every call in the scalar engine's order, and gets the set-up calls' Traces
+(they are timed); for each span call it times or checks (`observer.traced()`) the scalar
+thread runs that call again, with a Trace, on the same record and the same screen words (a
+span call reads nothing that another span call of its frame writes); for the others it
+gets the lane's memory accesses (`Batch.call(log_accesses=True)`), translated from the
+lane's record and span words to the addresses the scalar thread uses for them. A lane that
+ran a step through the batch's scalar fallback has no access list; its call runs again
+with a Trace.
 """
 
 from __future__ import annotations
@@ -235,4 +236,18 @@ class BatchedThread:
                     progress(done, total)
 
 
-__all__ = ["BLOCK", "BatchedThread"]
+ENGINES = ("batched", "scalar")
+
+
+def software_thread(spec: SceneSpec, engine: str = "batched", program: Program | None = None,
+                    trace: bool = False) -> BatchedThread | SoftwareThread:
+    """The software thread on `engine`: "batched" (BatchedThread, the default) or "scalar"
+    (SoftwareThread, a call per span). Both draw the same pixels, and a timer attached to
+    either measures the same clocks."""
+    if engine not in ENGINES:
+        raise ValueError(f"engine {engine!r}: expected one of {', '.join(ENGINES)}")
+    cls = BatchedThread if engine == "batched" else SoftwareThread
+    return cls(spec, program, trace)
+
+
+__all__ = ["BLOCK", "ENGINES", "BatchedThread", "software_thread"]

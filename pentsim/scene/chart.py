@@ -28,7 +28,10 @@ model fitted to timed spans, and the sizes are drawn from the geometry alone:
 The answer for a curve is the largest size on the grid whose slowest frame fits 1/30 s
 (and 1/60 s) at 233 MHz: 7.77 M (3.88 M) clocks of the software thread. Screen 640x480
 by default, the article's resolution; the texture is drawn as `pentsim scene` draws it
-(perspective pass, lighting effect #1, Z-buffer). Deterministic.
+(perspective pass, lighting effect #1, Z-buffer; the batched engine, whose clocks are the
+scalar engine's). The curves are the tuned kernels'; the (texture, octaves) in FIRST get a
+second curve, calibrated the same way on the kernels as first written
+(asm/kernels/first/scene.asm): what the tuning bought. Deterministic.
 """
 
 from __future__ import annotations
@@ -43,9 +46,11 @@ from pathlib import Path
 import numpy as np
 
 from pentsim.charts import pyplot
+from pentsim.kernels import registry
 from pentsim.masm.errors import PentsimError
 from pentsim.render.command import MAX_OCTAVES, parse_size
 from pentsim.scene import geometry, hardware, twin
+from pentsim.scene.batched import software_thread
 from pentsim.scene.budget import (
     ARTICLE_MHZ,
     TARGETS,
@@ -55,7 +60,7 @@ from pentsim.scene.budget import (
     budget_share,
     fps,
 )
-from pentsim.scene.software import SoftwareThread
+from pentsim.scene.software import load_scene
 
 SIZE = (640, 480)
 TEXTURES = geometry.textures()
@@ -68,8 +73,10 @@ CALIBRATION_POSES = (1,)
 CALIBRATION_K = 4
 CHECKS = (("marble", 3, 48), ("marble", 3, 128), ("marble", 3, 304), ("wood", 3, 48),
           ("wood", 3, 128))
+FIRST = (("marble", 3),)  # curves also drawn with the kernels as first written
 CSV_NAME, PNG_NAME = "scene_chart.csv", "scene_chart.png"
-CSV_COLUMNS = ("kind", "texture", "octaves", "object_size", "pose", "spans", "pixels",
+CSV_COLUMNS = ("kind", "texture", "octaves", "kernels", "object_size", "pose", "spans",
+               "pixels",
                "clocks", "clocks_mean", "fps_233", "fps_233_mean", "share_30fps",
                "share_60fps", "measured_clocks", "error_pct", "note")
 Progress = Callable[[str], None]
@@ -128,18 +135,19 @@ class Drawn:
 
 
 def draw_and_time(spec: geometry.SceneSpec, poses: Sequence[int], k: int,
-                  progress: Progress | None = None) -> Drawn:
-    """Draw `poses` of `spec` with the asm, timed (1 in k passes), each compared with the
-    twin."""
+                  progress: Progress | None = None,
+                  kernels: str = registry.DEFAULT_KERNELS) -> Drawn:
+    """Draw `poses` of `spec` with the asm over the kernel set `kernels` (the batched
+    engine), timed (1 in k passes), each compared with the twin."""
     cam = geometry.camera(spec)
     background = hardware.draw(cam, geometry.object_centre(spec, cam))
-    thread = SoftwareThread(spec, trace=True)
+    thread = software_thread(spec, "batched", load_scene(kernels), trace=True)
     timer = SoftwareTimer(thread.program, k)
     out = Drawn()
     for pose in poses:
         if progress is not None:
             progress(f"{spec.texture}, {spec.octaves} octaves, {spec.object_size} px, "
-                     f"pose {pose}")
+                     f"pose {pose}" + (f", {kernels} kernels" if kernels != "tuned" else ""))
         work = geometry.frame(spec, pose, cam)
         screen, zbuf = (a.copy() for a in background)
         drawn, _ = thread.draw(work, screen, zbuf, timer)
@@ -153,6 +161,7 @@ def draw_and_time(spec: geometry.SceneSpec, poses: Sequence[int], k: int,
 class Curve:
     texture: str
     octaves: int
+    kernels: str  # the kernel set (registry.KERNEL_SETS)
     sizes: np.ndarray
     worst: np.ndarray  # clocks of the slowest pose per size
     mean: np.ndarray
@@ -168,7 +177,8 @@ class Curve:
 
     @property
     def label(self) -> str:
-        return f"{self.texture}, {self.octaves} octave{'s' * (self.octaves > 1)}"
+        first = ", as first written" if self.kernels != registry.DEFAULT_KERNELS else ""
+        return f"{self.texture}, {self.octaves} octave{'s' * (self.octaves > 1)}{first}"
 
 
 @dataclass(frozen=True)
@@ -226,22 +236,26 @@ def chart_scene(out: Path, size: tuple[int, int] = SIZE, textures: Sequence[str]
     for texture in textures:
         frames = _geometry(width, height, grid, texture, poses)
         for n_oct in octaves:
-            calls: list[CallCost] = []
-            for cal in calibration:
-                spec = geometry.SceneSpec(width=width, height=height, frames=poses,
-                                          object_size=cal, texture=texture, octaves=n_oct,
-                                          lighting=LIGHTING)
-                drawn = draw_and_time(spec, CALIBRATION_POSES, CALIBRATION_K, progress)
-                calls += drawn.calls
-                mismatches += drawn.mismatches
-            model = fit(calls)
-            curve = _curve(texture, n_oct, frames, model)
-            curves.append(curve)
-            for cs in (s for t, o, s in checks_asked if (t, o) == (texture, n_oct)):
-                if cs <= largest:
-                    check, bad = _check(curve, width, height, cs, poses, progress)
-                    checks.append(check)
-                    mismatches += bad
+            sets = [registry.DEFAULT_KERNELS] + ["first"] * ((texture, n_oct) in FIRST)
+            for kernels in sets:
+                calls: list[CallCost] = []
+                for cal in calibration:
+                    spec = geometry.SceneSpec(width=width, height=height, frames=poses,
+                                              object_size=cal, texture=texture,
+                                              octaves=n_oct, lighting=LIGHTING)
+                    drawn = draw_and_time(spec, CALIBRATION_POSES, CALIBRATION_K, progress,
+                                          kernels)
+                    calls += drawn.calls
+                    mismatches += drawn.mismatches
+                curve = _curve(texture, n_oct, kernels, frames, fit(calls))
+                curves.append(curve)
+                if kernels != registry.DEFAULT_KERNELS:
+                    continue  # the checks are the tuned curves'
+                for cs in (s for t, o, s in checks_asked if (t, o) == (texture, n_oct)):
+                    if cs <= largest:
+                        check, bad = _check(curve, width, height, cs, poses, progress)
+                        checks.append(check)
+                        mismatches += bad
     chart = SceneChart(curves, checks, mismatches, width, height)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -253,12 +267,13 @@ def chart_scene(out: Path, size: tuple[int, int] = SIZE, textures: Sequence[str]
     return png_path, csv_path, chart
 
 
-def _curve(texture: str, n_oct: int, frames: dict[int, list[geometry.Frame]],
+def _curve(texture: str, n_oct: int, kernels: str, frames: dict[int, list[geometry.Frame]],
            model: CostModel) -> Curve:
     sizes = np.array(sorted(frames))
     clocks = np.array([[model.frame_clocks(f) for f in frames[s]] for s in sizes])
     worst_pose = clocks.argmax(axis=1)
-    return Curve(texture, n_oct, sizes, clocks.max(axis=1), clocks.mean(axis=1), worst_pose,
+    return Curve(texture, n_oct, kernels, sizes, clocks.max(axis=1), clocks.mean(axis=1),
+                 worst_pose,
                  np.array([frames[s][p].span_count for s, p in zip(sizes, worst_pose,
                                                                   strict=True)]),
                  np.array([np.mean([f.pixels for f in frames[s]]) for s in sizes]), model)
@@ -282,33 +297,38 @@ def _check(curve: Curve, width: int, height: int, size: int, poses: int,
 
 def write_csv(chart: SceneChart, path: Path) -> None:
     with path.open("w", newline="") as fh:
-        out = csv.writer(fh, lineterminator="\n")
-        out.writerow(CSV_COLUMNS)
+        out = csv.DictWriter(fh, CSV_COLUMNS, restval="", lineterminator="\n")
+        out.writeheader()
         for c in chart.curves:
+            curve = {"texture": c.texture, "octaves": c.octaves, "kernels": c.kernels}
             for i, s in enumerate(c.sizes):
                 w = c.worst[i]
-                out.writerow(["curve", c.texture, c.octaves, s, c.worst_pose[i], c.spans[i],
-                              f"{c.pixels[i]:.0f}", f"{w:.0f}", f"{c.mean[i]:.0f}",
-                              f"{fps(w):.2f}", f"{fps(c.mean[i]):.2f}",
-                              f"{budget_share(w, 30):.4f}", f"{budget_share(w, 60):.4f}",
-                              "", "", ""])
+                out.writerow({**curve, "kind": "curve", "object_size": s,
+                              "pose": c.worst_pose[i], "spans": c.spans[i],
+                              "pixels": f"{c.pixels[i]:.0f}", "clocks": f"{w:.0f}",
+                              "clocks_mean": f"{c.mean[i]:.0f}", "fps_233": f"{fps(w):.2f}",
+                              "fps_233_mean": f"{fps(c.mean[i]):.2f}",
+                              "share_30fps": f"{budget_share(w, 30):.4f}",
+                              "share_60fps": f"{budget_share(w, 60):.4f}"})
             for t in TARGETS:
                 a = c.answer(t)
-                out.writerow(["answer", c.texture, c.octaves, a if a is not None else "", "",
-                              "", "", "", "", "", "", "", "", "", "",
-                              f"largest object at {t} fps, {ARTICLE_MHZ} MHz (slowest pose)"])
+                out.writerow({**curve, "kind": "answer",
+                              "object_size": a if a is not None else "",
+                              "note": f"largest object at {t} fps, {ARTICLE_MHZ} MHz "
+                                      "(slowest pose)"})
             m = c.model
-            out.writerow(["model", c.texture, c.octaves, "", "", m.samples, "", "", "", "",
-                          "", "", "", "", f"{m.residual_pct:.2f}",
-                          "span clocks = " + " + ".join(
-                              f"{v:.1f} {name}" for v, name in
-                              zip(m.span, ("", "groups", "end px", "[end px]", "[empty]"),
-                                  strict=True))
-                          + f"; set-up = {m.setup[0]:.1f} + {m.setup[1]:.1f} records"])
+            terms = zip(m.span, ("", "groups", "end px", "[end px]", "[empty]"), strict=True)
+            out.writerow({**curve, "kind": "model", "spans": m.samples,
+                          "error_pct": f"{m.residual_pct:.2f}",
+                          "note": "span clocks = " + " + ".join(f"{v:.1f} {name}"
+                                                                 for v, name in terms)
+                          + f"; set-up = {m.setup[0]:.1f} + {m.setup[1]:.1f} records"})
         for k in chart.checks:
-            out.writerow(["check", k.texture, k.octaves, k.size, k.pose, "", k.pixels,
-                          k.predicted, "", "", "", "", "", k.measured, f"{k.error_pct:.2f}",
-                          "prediction vs every call timed"])
+            out.writerow({"kind": "check", "texture": k.texture, "octaves": k.octaves,
+                          "kernels": registry.DEFAULT_KERNELS, "object_size": k.size,
+                          "pose": k.pose, "pixels": k.pixels, "clocks": k.predicted,
+                          "measured_clocks": k.measured, "error_pct": f"{k.error_pct:.2f}",
+                          "note": "prediction vs every call timed"})
 
 
 def draw(chart: SceneChart, path: Path) -> None:
@@ -321,8 +341,9 @@ def draw(chart: SceneChart, path: Path) -> None:
         a30, a60 = c.answer(30), c.answer(60)
         label = f"{c.label}: 30 fps up to {a30 or '-'} px, 60 fps up to {a60 or '-'} px"
         colour = colours[(c.octaves - 1) % len(colours)]
-        ax.plot(c.sizes, [fps(w) for w in c.worst], styles[c.texture], color=colour,
-                lw=1.6, label=label)
+        first = c.kernels != registry.DEFAULT_KERNELS
+        ax.plot(c.sizes, [fps(w) for w in c.worst], "-." if first else styles[c.texture],
+                color=colour, lw=1.1 if first else 1.6, label=label)
         for a in (a30, a60):
             if a is not None:
                 ax.plot([a], [fps(c.worst[c.sizes == a][0])], "|", color=colour, ms=9,

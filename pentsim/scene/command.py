@@ -2,11 +2,13 @@
 
 Each frame: the hardware thread (numpy, `pentsim.scene.hardware`) draws the floor and the
 sky into the screen and the Z-buffer; the software thread (`asm/kernels/scene.asm` on the
-simulator) draws the rotating cube span by span through the same Z-buffer; the frame is
-compared with the numpy twin of the whole scene (`pentsim.reference.scene`: 0 pixels may
-differ; a mismatch is a bug and makes the exit status 1), and the software thread's
-clocks are estimated on the P55C model (`pentsim.scene.budget`). The frames are written
-as an animated GIF or PNG, or a PNG contact sheet. `add_parser` registers the command.
+simulator, its span calls as the lanes of a batch or one by one: `--engine`, over the tuned
+or the first-written kernels: `--kernels`) draws the rotating cube span by span through the
+same Z-buffer; the frame is compared with the numpy twin of the whole scene
+(`pentsim.reference.scene`: 0 pixels may differ; a mismatch is a bug and makes the exit
+status 1), and the software thread's clocks are estimated on the P55C model
+(`pentsim.scene.budget`). The frames are written as an animated GIF or PNG, or a PNG
+contact sheet. `add_parser` registers the command.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from pentsim.render.command import parse_octaves, parse_size
 from pentsim.render.image import to_rgb888
 from pentsim.render.sampling import AUTO_CHECK_PIXELS, parse_sample
 from pentsim.scene import animation, geometry, hardware, twin
+from pentsim.scene.batched import ENGINES, software_thread
 from pentsim.scene.budget import (
     ARTICLE_MHZ,
     ROUTINES,
@@ -37,7 +40,7 @@ from pentsim.scene.budget import (
     how_timed,
     routine_labels,
 )
-from pentsim.scene.software import SoftwareThread
+from pentsim.scene.software import SoftwareThread, load_scene
 
 EXIT_MISMATCH = 1
 DEFAULT_SAMPLE = 8
@@ -95,6 +98,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="time every call of every frame too, to measure the sample's error "
                         "on all of them (without it: on the first frame; all frames up to "
                         f"{AUTO_CHECK_PIXELS:,} screen pixels in all)")
+    p.add_argument("--engine", default="batched", choices=ENGINES,
+                   help="batched (default): a frame's span calls as the lanes of one batch; "
+                        "scalar: one call per span. The same pixels and the same clocks (the "
+                        "timed calls run scalar with a Trace either way)")
+    p.add_argument("--kernels", default=registry.DEFAULT_KERNELS,
+                   choices=tuple(registry.KERNEL_SETS),
+                   help="the texture kernels under the scene's thread: tuned (default, "
+                        "asm/kernels/scene.asm) or first (as first written, "
+                        "asm/kernels/first/scene.asm); the same pixels, other clocks")
     p.set_defaults(handler=run)
     return p
 
@@ -191,16 +203,20 @@ class SceneRun:
     steps: int
     seconds: float
     pixels: list[int]  # object pixels per frame (the spans' total)
+    engine: str = "batched"
+    kernels: str = registry.DEFAULT_KERNELS
 
 
 def render_scene(spec: geometry.SceneSpec, k: int = DEFAULT_SAMPLE, check_frames: int = 1,
                  rule: bool = False, mhz: float = ARTICLE_MHZ,
-                 progress: FrameProgress | None = None) -> SceneRun:
-    """Draw every frame with the asm, time it (1 in k pass calls; every call of the first
-    `check_frames` frames too, to measure the error), and compare it with the twin."""
+                 progress: FrameProgress | None = None, engine: str = "batched",
+                 kernels: str = registry.DEFAULT_KERNELS) -> SceneRun:
+    """Draw every frame with the asm (`engine`, the kernel set `kernels`), time it (1 in k
+    pass calls; every call of the first `check_frames` frames too, to measure the error),
+    and compare it with the twin."""
     cam = geometry.camera(spec)
     background = hardware.draw(cam, geometry.object_centre(spec, cam))
-    thread = SoftwareThread(spec, trace=True)
+    thread = software_thread(spec, engine, load_scene(kernels), trace=True)
     timer = SoftwareTimer(thread.program, k, check_frames)
     rules = RuleTable(SoftwareThread(spec, thread.program, trace=True)) if rule else None
     frames, mismatches, rule_rows, pixels = [], [], [], []
@@ -226,7 +242,7 @@ def render_scene(spec: geometry.SceneSpec, k: int = DEFAULT_SAMPLE, check_frames
         progress.close()
     return SceneRun(spec, frames, mismatches, Budget(tuple(timer.frames), k, mhz),
                     rule_rows if rule else None, thread.steps,
-                    time.perf_counter() - start, pixels)
+                    time.perf_counter() - start, pixels, engine, kernels)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -238,7 +254,7 @@ def run(args: argparse.Namespace) -> int:
     check = spec.frames if every else 1
     label = f"pentsim scene {spec.texture} {spec.width}x{spec.height}"
     done = render_scene(spec, k, check, args.report, mhz,
-                        FrameProgress(label, spec.frames))
+                        FrameProgress(label, spec.frames), args.engine, args.kernels)
     animation.write(args.out, [to_rgb888(f, "565") for f in done.frames], args.sheet)
     print(summary_text(done, args.out))
     if args.report:
@@ -272,7 +288,8 @@ def summary_text(done: SceneRun, out: str) -> str:
     b, spec = done.budget, done.spec
     mean_px = sum(done.pixels) / len(done.pixels)
     lines = [f"{out}: {_describe(spec)} ({mean_px:,.0f} object pixels per frame on average)",
-             f"software thread: {done.steps:,} asm instructions in {done.seconds:.1f} s; "
+             f"software thread ({done.kernels} kernels): {done.steps:,} asm instructions "
+             f"in {done.seconds:.1f} s on the {done.engine} engine; "
              f"exact twin: {sum(done.mismatches)} mismatching pixels in {spec.frames} "
              f"frame{'s' * (spec.frames > 1)}",
              f"frame budget: the software thread's clocks against the article's target, a "

@@ -13,7 +13,7 @@ call's result with what it drew. The spans of a frame never share a pixel (the o
 convex and its back faces are culled), and each span's inputs are one record, so
 `pentsim.scene.batched.BatchedThread` runs them as the lanes of a batch instead (the
 default engine); the order only matters for the data cache the timing model sees.
-`thread(engine, ...)` makes either.
+`pentsim.scene.batched.software_thread(spec, engine)` makes either.
 """
 
 from __future__ import annotations

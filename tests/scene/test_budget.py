@@ -1,26 +1,31 @@
 """The frame budget: the sampled estimate against every call timed, the breakdown by
-routine, the additive rule's terms, and the 233 MHz arithmetic."""
+routine, the additive rule's terms, the 233 MHz arithmetic, and the same clocks, call by
+call, whichever engine draws the frames."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
 from pentsim.scene import budget, geometry, hardware
-from pentsim.scene.software import SoftwareThread
+from pentsim.scene.batched import BatchedThread, software_thread
+from pentsim.scene.software import SoftwareThread, load_scene
 from pentsim.timing.timeline import Timeline
 
 from .scenes import small
 
 
-def _timed(spec, program, k, check=False, frames=None) -> budget.Budget:
+def _timed(spec, program, k, check=False, frames=None, engine="scalar",
+           check_frames=None) -> budget.Budget:
     cam = geometry.camera(spec)
     screen, zbuf = hardware.draw(cam, geometry.object_centre(spec, cam))
-    thread = SoftwareThread(spec, program, trace=True)
+    thread = software_thread(spec, engine, program, trace=True)
     frames = frames or range(spec.frames)
-    timer = budget.SoftwareTimer(program, k, len(frames) if check else 0)
+    checked = check_frames if check_frames is not None else len(frames) if check else 0
+    timer = budget.SoftwareTimer(program, k, checked)
     for index in frames:
         thread.draw(geometry.frame(spec, index, cam), screen, zbuf, timer)
     return budget.Budget(tuple(timer.frames), k)
@@ -100,3 +105,50 @@ def test_the_rule_table_times_each_length_once(program):
     # more groups of four cost more, the same count of groups about the same
     assert rule.octave[max(lengths)] > 2 * rule.octave[min(lengths)]
     assert rule.frame(work) == (octave, texture)  # measured once, reused
+
+
+# ---- both engines ----------------------------------------------------------------------------
+def _calls(b: budget.Budget) -> list[tuple]:
+    return [(f.index, c.kind, c.pixels, c.records, c.instructions, c.clocks, c.measured,
+             c.cold, None if c.routines is None else c.routines.tolist())
+            for f in b.frames for c in f.calls]
+
+
+# (a scene, the sample rate, frames checked): 1 in 8 with lighting #2, the first frame
+# checked; the cube dipping into the floor at the screen's right edge (clipped spans, 0- to
+# 3-pixel spans), 1 in 3, none checked
+ENGINE_CASES = {"lit": (small(lighting=2), 8, 1),
+                "clipped": (small(object_size=40, elevation=0.0, offset=(0.9, 0.4)), 3, 0)}
+
+
+@functools.cache
+def _engine_run(case: str, engine: str) -> budget.Budget:
+    spec, k, checked = ENGINE_CASES[case]
+    return _timed(spec, load_scene(), k, frames=FRAMES, engine=engine, check_frames=checked)
+
+
+@pytest.mark.parametrize("case", sorted(ENGINE_CASES))
+def test_both_engines_give_the_same_budget(case):
+    """Call by call: the instructions, the sampling model's clocks and clocks by routine
+    of the timed calls, and the checking model's where a frame is checked. The untimed
+    calls of unchecked frames ran as lanes without a Trace: their access logs warmed the
+    data cache as the scalar engine's Traces did."""
+    spec, _, checked = ENGINE_CASES[case]
+    scalar, batched = _engine_run(case, "scalar"), _engine_run(case, "batched")
+    assert _calls(batched) == _calls(scalar)
+    assert [f.measured is not None for f in batched.frames] == [True] * checked + \
+        [False] * (len(FRAMES) - checked)
+    last = batched.frames[-1]
+    assert 0 < last.timed_calls < len(last.calls)
+    if spec.elevation == 0.0:
+        lengths = {int(n) for f in FRAMES for n in geometry.frame(spec, f).lengths()}
+        assert {0, 1, 2, 3} <= lengths
+
+
+def test_the_access_logs_matter(monkeypatch):
+    """The comparison can fail: the untimed lanes' accesses left at the batch's own
+    addresses (its record and span buffers, not the frame's) give other clocks."""
+    spec, k, _ = ENGINE_CASES["clipped"]
+    monkeypatch.setattr(BatchedThread, "_scalar_accesses", lambda self, lane, *rest: lane)
+    wrong = _timed(spec, load_scene(), k, frames=FRAMES, engine="batched")
+    assert wrong.clocks.tolist() != _engine_run("clipped", "scalar").clocks.tolist()

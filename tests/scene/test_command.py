@@ -76,7 +76,8 @@ def test_chart_scene_user_errors(capsys, argv, message):
 def test_chart_scene_writes_its_answers(tmp_path, monkeypatch, capsys):
     """A small chart: one texture, two octave counts, a few sizes; the CSV holds the
     curves, the answers, the fitted models and a check whose prediction is within 5% of
-    the frame with every call timed."""
+    the frame with every call timed; marble with 3 octaves also over the kernels as first
+    written, which cost more at every size."""
     monkeypatch.setattr(chart, "CALIBRATION_SIZES", (40,))
     monkeypatch.setattr(chart, "CHECKS", (("marble", 3, 32), ("wood", 3, 32)))
     assert main(["chart", "scene", "--out", str(tmp_path), "--size", "96x72", "--textures",
@@ -88,12 +89,18 @@ def test_chart_scene_writes_its_answers(tmp_path, monkeypatch, capsys):
     kinds = {r["kind"] for r in rows}
     assert kinds == {"curve", "answer", "model", "check"}
     curves = [r for r in rows if r["kind"] == "curve"]
-    assert {(r["texture"], r["octaves"]) for r in curves} == {("marble", "1"), ("marble", "3")}
-    fps1 = [float(r["fps_233"]) for r in curves if r["octaves"] == "1"]
-    fps3 = [float(r["fps_233"]) for r in curves if r["octaves"] == "3"]
-    assert all(a > b for a, b in zip(fps1, fps3, strict=True))  # octaves cost
-    assert fps1 == sorted(fps1, reverse=True)  # bigger objects cost more
+    assert {(r["texture"], r["octaves"], r["kernels"]) for r in curves} == {
+        ("marble", "1", "tuned"), ("marble", "3", "tuned"), ("marble", "3", "first")}
+
+    def fps(octaves: str, kernels: str = "tuned") -> list[float]:
+        return [float(r["fps_233"]) for r in curves
+                if (r["octaves"], r["kernels"]) == (octaves, kernels)]
+
+    assert all(a > b for a, b in zip(fps("1"), fps("3"), strict=True))  # octaves cost
+    assert all(a > b for a, b in zip(fps("3"), fps("3", "first"), strict=True))  # tuning
+    assert fps("1") == sorted(fps("1"), reverse=True)  # bigger objects cost more
     check = next(r for r in rows if r["kind"] == "check")
     assert abs(float(check["error_pct"])) < 5.0
     answers = [r for r in rows if r["kind"] == "answer"]
-    assert len(answers) == 4 and all(r["object_size"] for r in answers)
+    assert len(answers) == 6 and all(r["object_size"] for r in answers)
+    assert "marble, 3 octaves, as first written" in text
