@@ -7,6 +7,7 @@ from collections.abc import Mapping, Sequence
 from pentsim.exec.machine import DEFAULT_MAX_STEPS, CallResult, Machine, Trace
 from pentsim.masm.program import Program
 from pentsim.timing.options import RULES, Options, Rule
+from pentsim.timing.memo import MemoModel
 from pentsim.timing.p55c import P55CModel
 from pentsim.timing.simple import CountModel, PairingModel
 from pentsim.timing.timeline import Issue, Stall, Timeline
@@ -15,7 +16,10 @@ MODELS = {"full": P55CModel, "pairing": PairingModel, "count": CountModel}
 
 
 def make_model(name: str, program: Program, options: Options | None = None):
-    """A fresh model (cold caches, empty BTB) of the given kind for `program`."""
+    """A fresh model (cold caches, empty BTB) of the given kind for `program`; the full
+    model memoized unless `options.memo` is off (the same results, `pentsim.timing.memo`)."""
+    if name == "full" and (options is None or options.memo):
+        return MemoModel(program, options)
     return MODELS[name](program, options)
 
 
@@ -43,5 +47,5 @@ def time_call(program: Program, entry: str | None = None, model: str = "full",
     return timer.run(result.trace), result
 
 
-__all__ = ["MODELS", "RULES", "CountModel", "Issue", "Options", "P55CModel", "PairingModel",
+__all__ = ["MODELS", "RULES", "CountModel", "Issue", "MemoModel", "Options", "P55CModel", "PairingModel",
            "Rule", "Stall", "Timeline", "make_model", "time_call", "time_trace"]

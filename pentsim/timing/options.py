@@ -102,6 +102,10 @@ class Options:
     # either alone but less than the sum [A00 §10.2 item 5], which gives no number: the
     # pair pays the larger extra plus this fraction of the smaller.
     pair_overlap: float = 0.5
+    # Replay basic blocks already timed from the same pipeline state and events instead of
+    # timing them again (`pentsim.timing.memo`): the same Timeline, faster. False times
+    # every step, for comparison.
+    memo: bool = True
 
     def __post_init__(self) -> None:
         description = cpu(self.cpu)

@@ -15,6 +15,8 @@ string instructions (pentsim does not execute them).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from pentsim.exec.machine import Trace
 from pentsim.isa.mnemonics import MMX
 from pentsim.masm.errors import PentsimError
@@ -49,6 +51,11 @@ def _aligned(address: int, size: int) -> bool:
     if size == 2:
         return address % 4 < 3
     return address % (4 if size in (4, 6) else 8) == 0
+
+
+def bank_conflict(u_accesses: tuple, v_accesses: tuple) -> bool:
+    """The halves of a pair touch one cache bank (address bits 2-4) [A00 §10.2]."""
+    return any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in u_accesses for y in v_accesses)
 
 
 def _string_bank_conflicts(mnemonic: str, accesses: tuple) -> int:
@@ -102,13 +109,19 @@ class P55CModel:
 
     # ---- the run ----------------------------------------------------------------------
     def run(self, trace: Trace) -> Timeline:
-        steps, info = trace.steps, self.info
         timeline = Timeline(self.name, self.opt.cpu)
         self._reset_run(trace)
-        n, k = len(steps), 0
+        self.issue_steps(trace.steps, 0, len(trace.steps), timeline.records.append)
+        timeline.end = self.clock
+        return timeline
+
+    def issue_steps(self, steps: list, k: int, stop: int, append: Callable) -> int:
+        """Issue steps k, k+1, ... slot by slot from the state the model is in, passing one
+        record per step to `append`, until a slot ends at or past `stop`; return the step
+        after it. `run` issues a whole Trace; `pentsim.timing.memo` one basic block."""
+        info, n = self.info, len(steps)
         cache, first_time = self.pair_cache, self.first_time
-        append = timeline.records.append
-        while k < n:
+        while k < stop:
             ui = steps[k][0]
             if k + 1 < n:
                 key = (ui, steps[k + 1][0])
@@ -140,8 +153,7 @@ class P55CModel:
             append((k + 1, info[key[1]].instr, "V", issue_clock, duration, k,
                     tuple(stalls[1]) if stalls[1] else (), None))
             k += 2
-        timeline.end = self.clock
-        return timeline
+        return k
 
     def _reset_run(self, trace: Trace) -> None:
         self.clock = 0  # earliest start of the next slot
@@ -405,7 +417,7 @@ class P55CModel:
                     start += conflicts
         if len(members) == 2 and on["imperfect.bank"]:
             a, b = steps[members[0]][1], steps[members[1]][1]
-            if a and b and any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in a for y in b):
+            if a and b and bank_conflict(a, b):
                 stalls[1].append(Stall("bank conflict", 1, "both halves use one cache bank"))
                 start += 1
         return start
@@ -656,6 +668,16 @@ class P55CModel:
 
     def _branch(self, s: StaticInfo, nxt: int, pipe: str) -> int:
         """Predict, update, and return the penalty of a mispredicted control transfer."""
+        if self.predict(s, nxt):
+            return 0
+        if s.kind == "jcc":
+            u, v = self.opt.jcc_mispredict
+            return u if pipe == "U" else v
+        return self.opt.ret_mispredict if s.kind == "ret" else self.opt.jmp_mispredict
+
+    def predict(self, s: StaticInfo, nxt: int) -> bool:
+        """Whether the predictor gets the control transfer `s` -> step `nxt` right, updating
+        it: the branch's only address-dependent event (`pentsim.timing.memo` asks it too)."""
         instr = s.instr
         program = self.program
         target = program.instructions[nxt].address if nxt >= 0 else -1
@@ -672,11 +694,106 @@ class P55CModel:
             right = False  # a JMP to the next instruction never gets an entry [A00 §22.2]
         else:
             right = p.unconditional(s.last_byte, target)
-        if right:
-            return 0
-        if s.kind == "jcc":
-            u, v = self.opt.jcc_mispredict
-            return u if pipe == "U" else v
-        return self.opt.ret_mispredict if s.kind == "ret" else self.opt.jmp_mispredict
+        return right
 
 
+
+    # ---- pipeline state (for pentsim.timing.memo) -------------------------------------
+    # Every attribute `_reset_run` sets is pipeline state: what a later slot's timing may
+    # depend on. `pipeline_state` gives it in a normal form, relative to the clock the next
+    # slot may start at, with each clock capped where no later comparison can tell it from
+    # the cap (the comparison is named beside each; slots start in order, so every later
+    # `start` is at least `self.clock`). Equal forms mean equal timing of everything after;
+    # `set_pipeline_state` puts a form back at another clock. The code and data caches, the
+    # predictor and `seen` persist across runs and are not in it; neither are the run's
+    # data (`cw_loads`) and the code line last fetched (which only decides which code-cache
+    # reads happen: `pentsim.timing.memo` replays the caches and the predictor itself).
+    PIPELINE_STATE = ("clock", "precision", "ready", "late", "penalty", "prev_writes",
+                      "fp_ready", "fp_free", "last_fmul", "last_fp_end", "multiplier_free",
+                      "top", "after_emms", "last_mode", "write_buffers", "dec_clock",
+                      "dec_used", "issued", "slot_issue", "redirect")
+    RUN_DATA = ("cw_loads", "fetched_line")
+
+    def pipeline_state(self) -> tuple:
+        """The pipeline state in its normal form (see above): a hashable tuple."""
+        c = self.clock
+        # store-early data wait `ready + 1 > start`: nothing ready before c can matter
+        ready = tuple(sorted((reg, t - c, line) for reg, (t, line) in self.ready.items()
+                             if t >= c))
+        late = tuple(sorted((reg, t - c, line) for reg, (t, line) in self.late.items()))
+        decoder = self._decoder_state(c)
+        return (
+            self.precision, ready, late, self.penalty,
+            tuple(sorted(self.prev_writes.items())),
+            tuple(max(t - c, -1) for t in self.fp_ready),  # `ready (+1) > start`
+            max(self.fp_free - c, 0),  # `fp_free > start`
+            max(self.last_fmul - c, -2),  # `last_fmul + 2 > start`
+            max(self.last_fp_end - c, -4),  # `last_fp_end + 4 > start`
+            max(self.multiplier_free - c, 0),  # `multiplier_free > start`
+            self.top, self.after_emms, self.last_mode,
+            # `buffers[i] > start`, then the earliest is reused: a multiset
+            tuple(sorted(max(t - c, 0) for t in self.write_buffers)),
+            decoder)
+
+    def _decoder_state(self, c: int) -> tuple:
+        """The decoder's part of `pipeline_state`. The next decode starts at the latest of
+        the decoder's clock, the redirect of a mispredict and the FIFO's (or D1 window's)
+        room, and the decoder's clock never goes back: so that start and its clocks-used
+        say all, and a later redirect or room before it is as good as none."""
+        fifo_rule = self.on["decode.fifo"]
+        dec, redirect = self.dec_clock, self.redirect
+        if self.slot_decoder:  # D1 waits for the slot `window` back (`_decode_slot`)
+            window = self.cpu.decoder.window
+            recent = self.slot_issue[-window:] if fifo_rule else []
+            # in a run's first `window` slots the room is an absolute clock (len - window):
+            # then the clock itself is part of the state
+            full = len(self.slot_issue) >= window
+            room = recent[0] if full and recent else len(recent) - window
+            start = max(dec, redirect, room if fifo_rule else redirect)
+            return (start - c, tuple(max(t, start) - c for t in recent), None if full else c)
+        # the FIFO decoder: the first instruction of the next slot waits for the one `fifo`
+        # steps back to have issued (`_decode`), when that many have run
+        recent = list.__getitem__(self.issued, slice(-self.fifo, None)) if fifo_rule else []
+        floor = max(redirect, recent[0]) if len(recent) == self.fifo else redirect
+        used = self.dec_used
+        if floor > dec:  # the next decode starts at `floor` with no instruction in it
+            dec, used = floor - 1, 0
+        start = max(dec, floor)
+        return (dec - c, used, max(redirect, dec) - c,
+                tuple(max(t, start) - c for t in recent))
+
+    def set_pipeline_state(self, state: tuple, clock: int, step: int) -> None:
+        """Put back a `pipeline_state` form, the next slot starting at `clock` with trace
+        step `step`."""
+        (self.precision, ready, late, self.penalty, prev, fp_ready, fp_free, last_fmul,
+         last_fp_end, multiplier_free, self.top, self.after_emms, self.last_mode, buffers,
+         decoder) = state
+        c = self.clock = clock
+        self.ready = {reg: (c + t, line) for reg, t, line in ready}
+        self.late = {reg: (c + t, line) for reg, t, line in late}
+        self.prev_writes = dict(prev)
+        self.fp_ready = [c + t for t in fp_ready]
+        self.fp_free, self.last_fmul = c + fp_free, c + last_fmul
+        self.last_fp_end, self.multiplier_free = c + last_fp_end, c + multiplier_free
+        self.write_buffers = [c + t for t in buffers]
+        if self.slot_decoder:
+            start, recent, _ = decoder
+            self.dec_clock = self.redirect = c + start
+            self.slot_issue = [c + t for t in recent]
+        else:
+            dec, self.dec_used, redirect, recent = decoder
+            self.dec_clock, self.redirect = c + dec, c + redirect
+            self.issued = RecentIssues(step - len(recent), [c + t for t in recent])
+
+
+class RecentIssues(list):
+    """The issue clocks of steps `first`, `first` + 1, ..., indexed by step like the whole
+    list `P55CModel.issued` is: what `set_pipeline_state` restores (the FIFO decoder looks
+    only `window` steps back)."""
+
+    def __init__(self, first: int, clocks: list[int]):
+        super().__init__(clocks)
+        self.first = first
+
+    def __getitem__(self, step):  # type: ignore[override]
+        return list.__getitem__(self, step - self.first)
