@@ -142,7 +142,7 @@ class TimedKernelMachine(KernelMachine):
         self.rates = sorted({int(k) for k in rates} | ({1} if check else set()))
         self.check = check
         self.model_name, self.options = model, options
-        self.machine = _traced_twin(self.machine)
+        self.machine = traced_twin(self.machine)
         self.rows: list[RowTiming] = []
         self._models: dict[int, object] = {}
         self._row: RowTiming | None = None
@@ -227,7 +227,7 @@ def warm_data_cache(model: object, trace: Trace) -> None:
                 read(address, size)
 
 
-def _traced_twin(machine: Machine) -> Machine:
+def traced_twin(machine: Machine) -> Machine:
     """A Machine with a Trace over the same program, holding a copy of every region (the
     tables and buffers KernelMachine mapped), at the same addresses."""
     twin = Machine(machine.program, trace=True)

@@ -6,8 +6,8 @@ from collections.abc import Mapping, Sequence
 
 from pentsim.exec.machine import DEFAULT_MAX_STEPS, CallResult, Machine, Trace
 from pentsim.masm.program import Program
-from pentsim.timing.options import RULES, Options, Rule
 from pentsim.timing.memo import MemoModel
+from pentsim.timing.options import RULES, Options, Rule
 from pentsim.timing.p55c import P55CModel
 from pentsim.timing.simple import CountModel, PairingModel
 from pentsim.timing.timeline import Issue, Stall, Timeline
@@ -47,5 +47,5 @@ def time_call(program: Program, entry: str | None = None, model: str = "full",
     return timer.run(result.trace), result
 
 
-__all__ = ["MODELS", "RULES", "CountModel", "Issue", "MemoModel", "Options", "P55CModel", "PairingModel",
-           "Rule", "Stall", "Timeline", "make_model", "time_call", "time_trace"]
+__all__ = ["MODELS", "RULES", "CountModel", "Issue", "MemoModel", "Options", "P55CModel",
+           "PairingModel", "Rule", "Stall", "Timeline", "make_model", "time_call", "time_trace"]

@@ -78,7 +78,7 @@ from pentsim.timing.p55c import _BRANCHES, P55CModel, _aligned, bank_conflict
 from pentsim.timing.timeline import Stall, Timeline
 
 MAX_ENTRIES = 200_000  # memo entries a model keeps (each holds a block's rows)
-_MARK = "\x00"  # brackets an access position in a stall detail stored in the memo
+_MARK = "\x00"  # brackets an access in a stall detail stored in the memo
 
 
 @dataclass
@@ -100,9 +100,11 @@ class MemoStats:
 class _Entry:
     """A block's result for one key: rows relative to its entry, its clocks, its exit."""
 
-    rows: tuple[tuple, ...]  # (step - k0, instr, pipe, clock - c0, duration, partner - k0,
-    #                           stalls, unpaired); partner None when alone
-    fixups: tuple[tuple[int, tuple], ...]  # (row, stalls with address markers as parts)
+    rows: tuple[tuple, ...]  # (instr, pipe, clock - c0, duration, partner - k0 or None,
+    #                           stalls, unpaired), one per step
+    fixups: tuple[tuple[int, tuple], ...]  # (row, its stalls, those naming accesses as
+    #                                         (reason, clocks, parts): see `_template`)
+    sources: tuple[tuple[int, int], ...]  # the accesses named: (step - k0, access index)
     clocks: int  # exit clock - c0
     exit: int  # the exit state's id
 
@@ -118,7 +120,10 @@ class _Address(int):
     def __format__(self, spec: str) -> str:
         return f"{_MARK}{self.position}:{spec}{_MARK}"
 
-    __str__ = __repr__ = lambda self: format(self, "")  # type: ignore[assignment]
+    def __str__(self) -> str:
+        return format(self, "")
+
+    __repr__ = __str__
 
 
 class _DataReplay:
@@ -132,7 +137,7 @@ class _DataReplay:
     def _answer(self, address: int, size: int, write: bool) -> int:
         position = self.next
         if position >= len(self.accesses) or self.accesses[position] != (address, size, write):
-            raise AssertionError(f"memo: the model accessed {int(address):#x}/{size} as the "
+            raise AssertionError(f"memo: the model accessed {address:#x}/{size} as the "
                                  f"block's access {position}")
         self.next += 1
         return self.missed.get(position, 0)
@@ -158,37 +163,28 @@ class _CodeReplay:
         return self.reads[self.next - 1][3]
 
 
-@dataclass(slots=True)
-class _Played:
-    """A block's address-dependent events, played on the real caches and predictor."""
-
-    data: tuple[tuple[int, int, bool], ...]  # (access, lines missed, misaligned) of the
-    #                                          accesses that missed or are misaligned
-    code: list[tuple[int, int, int, int]] | None  # code reads: (step, address, length,
-    #                                               missed); None: all hit
-    fetched_line: int  # the code line fetched last before the block
-    answer: bool | None  # the predictor's verdict on the final control transfer
-    banks: tuple[int, ...] | None  # pairs (by U step) whose halves conflict in a bank;
-    #                                None until the block's pairs are known
-    loads: tuple[tuple[int, int], ...]  # (step, control word) of the block's FLDCWs
-
-    def key(self, block: tuple, state: int) -> tuple:
-        code = () if self.code is None else \
-            tuple((step, missed) for step, _, _, missed in self.code if missed)
-        return (block, state, self.data, code, self.answer, self.banks, self.loads)
-
-
 class MemoModel(P55CModel):
-    """The full model with its blocks memoized: the same Timeline, most blocks replayed."""
+    """The full model with its blocks memoized: the same Timeline, most blocks replayed.
+
+    A block's events (`_play`) are a tuple (data, code, answer, banks, loads): the data
+    accesses that missed or are misaligned as (access, lines missed, misaligned), the code
+    reads that missed as (step, lines missed), the predictor's verdict on the final control
+    transfer (None: none asked), the U steps of the pairs whose halves conflict in a bank
+    (None while the block's pairs are unknown), and the block's FLDCWs as (step, control
+    word). Steps and accesses count from the block's first.
+    """
 
     def __init__(self, program: Program, options: Options | None = None):
         super().__init__(program, options)
-        self.memo: dict[tuple, _Entry] = {}
+        self.memo: dict[tuple, _Entry] = {}  # (block, state id, events) -> entry
         self.states: dict[tuple, int] = {}  # normal form -> id
         self.forms: list[tuple] = []  # id -> normal form
         self.stats = MemoStats()
         self.block_length = _block_lengths(self.info)
-        self.pairs: dict[tuple, tuple[tuple[int, int], ...]] = {}  # block -> (U, V) steps
+        # (first instruction, steps) -> the block's pairs as (U, V) steps; whether the block
+        # ends the Trace changes nothing here (its last step is a control transfer that
+        # pairs, if at all, with the step before it)
+        self.pairs: dict[tuple[int, int], tuple[tuple[int, int], ...]] = {}
         self.eligible: dict[tuple, bool] = {}
         self.code_reads: dict[tuple, tuple] = {}  # block -> its code reads after step 0
         self.code_fits = self._code_fits()
@@ -216,36 +212,43 @@ class MemoModel(P55CModel):
             block = (first, stop - k, stop == n)
             stats.blocks += 1
             stats.steps += stop - k
-            played = None
+            events = None
+            fetched = self.fetched_line
             if self._memoizable(block, steps, k, stop):
-                played = self._play(steps, k, stop, block, loads)
-                entry = memo.get(played.key(block, state))
+                events = self._play(steps, k, stop, block, loads)
+                entry = memo.get(self._key(block, state, events))
                 if entry is not None:
                     stats.hits += 1
                     stats.hit_steps += stop - k
-                    pieces.append((entry, k, clock, _addresses(steps, k, stop)
-                                   if entry.fixups else None))
+                    pieces.append((entry, k, clock, [steps[k + j][1][i][0] for j, i in
+                                                     entry.sources]))
                     clock += entry.clocks
                     state, live, k = entry.exit, False, stop
                     continue
             if not live:
                 self.set_pipeline_state(self.forms[state], clock, k)
             rows: list[tuple] = []
-            accesses = self._simulate(steps, k, stop, block, rows, played)
+            self._simulate(steps, k, stop, block, rows, events, fetched)
             entry_state, state = state, self._intern(self.pipeline_state())
-            if played is not None:
-                if played.banks is None:  # the block's first time: its pairs are known now
-                    played.banks = self._banks(steps, k, self._pairs(block, rows, k))
-                entry = _entry(rows, k, clock, self.clock, state)
+            if events is not None:
+                if events[3] is None:  # the block's first time: its pairs are known now
+                    banks = self._banks(steps, k, self._pairs(block, rows, k))
+                    events = (*events[:3], banks, events[4])
+                entry = _entry(rows, steps, k, clock, self.clock, state)
                 if len(memo) < MAX_ENTRIES:
-                    memo[played.key(block, entry_state)] = entry
-                _fill_rows(entry, rows, 0, accesses)
+                    memo[self._key(block, entry_state, events)] = entry
+                _fill_rows(entry, rows, 0, [steps[k + j][1][i][0] for j, i in entry.sources])
             pieces.append(rows)
             clock, live, k = self.clock, True, stop
         if not live:
             self.set_pipeline_state(self.forms[state], clock, n)
         timeline.end = clock
         return timeline
+
+    def _key(self, block: tuple, state: int, events: tuple) -> tuple:
+        """The memo key: the block (first instruction, steps, whether it ends the Trace),
+        the entry state's id and the block's events (see the class docstring)."""
+        return block, state, events
 
     def _intern(self, form: tuple) -> int:
         state = self.states.get(form)
@@ -268,22 +271,21 @@ class MemoModel(P55CModel):
         return ok and steps[stop - 1][0] == first + length - 1
 
     # ---- the events -----------------------------------------------------------------------
-    def _play(self, steps: list, k: int, stop: int, block: tuple, loads: tuple) -> _Played:
+    def _play(self, steps: list, k: int, stop: int, block: tuple, loads: tuple) -> tuple:
         """Play the block's address-dependent events on the real caches and predictor, as
-        the model's own issue of the block would (`_memory_waits`, `_fetch`, `predict`)."""
+        the model's own issue of the block would (`_memory_waits`, `_fetch`, `predict`),
+        and return them (see the class docstring)."""
         on = self.on
         data = self._play_data(steps, k, stop) if self.data_events else ()
-        fetched = self.fetched_line
-        code = self._play_code(block, fetched) if on["cache.code"] else []
+        code = self._play_code(block) if on["cache.code"] else ()
         index, _, nxt = steps[stop - 1]
         answer = P55CModel.predict(self, self.info[index], nxt) if self.predicts[index] \
             else None
-        pairs = self.pairs.get(block)
+        pairs = self.pairs.get(block[:2])
         banks = () if not on["imperfect.bank"] else \
             None if pairs is None else self._banks(steps, k, pairs)
         cw, cw_steps = loads
-        return _Played(data, code, fetched, answer, banks,
-                       _loads(cw, cw_steps, k, stop) if cw_steps else ())
+        return data, code, answer, banks, _loads(cw, cw_steps, k, stop) if cw_steps else ()
 
     def _play_data(self, steps: list, k: int, stop: int) -> tuple:
         """(access, lines missed, misaligned) of the block's accesses that missed or are
@@ -293,8 +295,10 @@ class MemoModel(P55CModel):
         read, write, sets, nsets = dcache.read, dcache.write, dcache.lines, dcache.sets
         data = []
         position = 0
-        for j in range(k, stop):
-            for address, size, is_write in steps[j][1]:
+        for _, these, _ in steps[k:stop]:
+            if not these:
+                continue
+            for address, size, is_write in these:
                 missed = 0
                 if cache_rule:
                     line = address >> 5
@@ -304,46 +308,44 @@ class MemoModel(P55CModel):
                         #                   does for it, a hit that changes no order
                     else:
                         missed = write(address, size) if is_write else read(address, size)
-                if align_rule and not _aligned(address, size):
+                if align_rule and (_MISALIGNED.get(size) or _misaligned_by(size))[address & 7]:
                     data.append((position, missed, True))
                 elif missed:
                     data.append((position, missed, False))
                 position += 1
         return tuple(data)
 
-    def _play_code(self, block: tuple, fetched: int) -> list[tuple[int, int, int, int]] | None:
-        """The block's code-cache reads (step, address, length, lines missed), the code
-        cache updated as `_fetch` would; None when all hit in a code cache that never
-        evicts (see `_code_fits`), which then only counts them."""
-        reads, self.fetched_line = self._code_reads(block, fetched)
+    def _play_code(self, block: tuple) -> tuple[tuple[int, int], ...]:
+        """(step, lines missed) of the block's code reads that missed, the code cache
+        updated as `_fetch` would; in a code cache that never evicts (`_code_fits`), a
+        block whose lines are all in only counts its reads as the hits they are."""
+        reads = self._code_reads(block, self.fetched_line)
+        self.fetched_line = self.fetch[block[0] + block[1] - 1][2]
         icache = self.icache
         if block in self.code_resident:
             icache.hits += len(reads)
-            return None
-        played = [(j, address, length, icache.read(address, length))
-                  for j, address, length in reads]
+            return ()
+        missed = tuple((j, m) for j, address, length in reads
+                       if (m := icache.read(address, length)))
         if self.code_fits:  # every line the block reads is now in, and stays in
             self.code_resident.add(block)
-        return played
+        return missed
 
-    def _code_reads(self, block: tuple, fetched: int) -> tuple[list, int]:
+    def _code_reads(self, block: tuple, fetched: int) -> list[tuple[int, int, int]]:
         """The code-cache reads (step, address, length) of the block entered with code
-        line `fetched` last fetched (a step reads unless it lies in the line fetched last),
-        and the line fetched last after it."""
-        known = self.code_reads.get(block)
-        if known is None:
-            first, length, _ = block
-            reads = []
-            for j in range(1, length):
-                address, line, last, size = self.fetch[first + j]
-                if last != self.fetch[first + j - 1][2] or line != last:
-                    reads.append((j, address, size))
-            known = self.code_reads[block] = (tuple(reads), self.fetch[first + length - 1][2])
-        rest, after = known
-        address, line, last, size = self.fetch[block[0]]
+        line `fetched` fetched last: a step reads unless it lies within the line fetched
+        last (`_fetch`)."""
+        rest = self.code_reads.get(block)
+        first, length, _ = block
+        if rest is None:
+            rest = self.code_reads[block] = tuple(
+                (j, address, size) for j in range(1, length)
+                for address, line, last, size in (self.fetch[first + j],)
+                if last != self.fetch[first + j - 1][2] or line != last)
+        address, line, last, size = self.fetch[first]
         if last != fetched or line != last:
-            return [(0, address, size), *rest], after
-        return list(rest), after
+            return [(0, address, size), *rest]
+        return list(rest)
 
     def _code_fits(self) -> bool:
         """No set of the code cache holds more of the program's code lines than it has
@@ -358,17 +360,20 @@ class MemoModel(P55CModel):
         """The block's pairs as (U step, V step), from the rows of its first issue (the
         pairing decisions depend on the instructions alone once all have run)."""
         pairs = tuple((r[5] - k, r[0] - k) for r in rows if r[2] == "V")
-        self.pairs[block] = pairs
+        self.pairs[block[:2]] = pairs
         return pairs
 
     def _banks(self, steps: list, k: int, pairs: tuple) -> tuple[int, ...]:
+        """The U steps of the pairs whose halves conflict in a bank (`bank_conflict`)."""
         if not self.on["imperfect.bank"]:
             return ()
         out = []
         for u, v in pairs:
-            a, b = steps[k + u][1], steps[k + v][1]
-            if a and b and bank_conflict(a, b):
-                out.append(u)
+            a = steps[k + u][1]
+            if a:
+                b = steps[k + v][1]
+                if b and bank_conflict(a, b):
+                    out.append(u)
         return tuple(out)
 
     def predict(self, s, nxt: int) -> bool:
@@ -381,16 +386,17 @@ class MemoModel(P55CModel):
         return answer
 
     # ---- a miss -------------------------------------------------------------------------
-    def _simulate(self, steps: list, k: int, stop: int, block: tuple, records: list,
-                  played: _Played | None) -> list[int]:
-        """Let the model issue the block; with `played`, against the events already played
-        and with each access address marked by its position. Returns the block's access
-        addresses (with `played`)."""
-        if played is None:
-            end = self.issue_steps(steps, k, stop, records.append)
+    def _simulate(self, steps: list, k: int, stop: int, block: tuple, rows: list,
+                  events: tuple | None, fetched: int) -> None:
+        """Let the model issue the block. With `events` (played, the block entered with
+        code line `fetched` fetched last), against stand-ins that answer as played, and
+        with each access address marked by its position."""
+        if events is None:
+            end = self.issue_steps(steps, k, stop, rows.append)
             if end != stop:
                 raise AssertionError(f"memo: a slot crossed the end of the block at {stop}")
-            return []
+            return
+        data, code, answer, _, _ = events
         accesses, originals = [], []
         for j in range(k, stop):
             index, these, nxt = steps[j]
@@ -401,28 +407,38 @@ class MemoModel(P55CModel):
                     tagged.append((_Address(address, len(accesses)), size, is_write))
                     accesses.append((address, size, is_write))
                 steps[j] = (index, tuple(tagged), nxt)
+        missed = dict(code)
+        reads = [(j, address, size, missed.get(j, 0))
+                 for j, address, size in self._code_reads(block, fetched)]
         dcache, icache = self.dcache, self.icache
-        data = self.dcache = _DataReplay(accesses, {p: m for p, m, _ in played.data if m})
-        reads = played.code if played.code is not None else \
-            [(*read, 0) for read in self._code_reads(block, played.fetched_line)[0]]
-        code = self.icache = _CodeReplay(reads)
-        self.fetched_line = played.fetched_line
-        self._replaying, self._answer = True, played.answer
+        data_stub = self.dcache = _DataReplay(accesses, {p: m for p, m, _ in data if m})
+        code_stub = self.icache = _CodeReplay(reads)
+        self.fetched_line = fetched
+        self._replaying, self._answer = True, answer
         try:
-            end = self.issue_steps(steps, k, stop, records.append)
+            end = self.issue_steps(steps, k, stop, rows.append)
         finally:
             self.dcache, self.icache, self._replaying = dcache, icache, False
             for j, step in originals:
                 steps[j] = step
-        unasked = [what for what, left in (
-            ("data accesses", self.on["cache.data"] and data.next != len(accesses)),
-            ("code reads", code.next != len(reads)),
+        left = [what for what, unmatched in (
+            ("data accesses", self.on["cache.data"] and data_stub.next != len(accesses)),
+            ("code reads", self.on["cache.code"] and code_stub.next != len(reads)),
             ("the prediction", self._answer is not None),
-            ("the block's end", end != stop)) if left]
-        if unasked:
+            ("the block's end", end != stop)) if unmatched]
+        if left:
             raise AssertionError(f"memo: the model's issue of steps {k}-{stop - 1} did not "
-                                 f"match the events played: {', '.join(unasked)}")
-        return [address for address, _, _ in accesses]
+                                 f"match the events played: {', '.join(left)}")
+
+
+_MISALIGNED: dict[int, tuple[bool, ...]] = {}  # size -> misaligned, by address mod 8
+
+
+def _misaligned_by(size: int) -> tuple[bool, ...]:
+    """Whether an access of `size` bytes is misaligned, by its address mod 8: the model's
+    rule (`_aligned`) looks at no more of the address (tests/timing/test_memo.py checks)."""
+    table = _MISALIGNED[size] = tuple(not _aligned(a, size) for a in range(8))
+    return table
 
 
 def _block_lengths(info: list) -> list[int]:
@@ -446,27 +462,34 @@ def _loads(cw_loads: dict[int, int], cw_steps: list[int], k: int, stop: int) -> 
 
 
 # ---- rows -------------------------------------------------------------------------------
-def _entry(records: list, k: int, c0: int, c1: int, exit_state: int) -> _Entry:
+def _entry(rows: list, steps: list, k: int, c0: int, c1: int, exit_state: int) -> _Entry:
     """A block's rows (issued from step k at clock c0, ending at c1) as a memo entry:
-    relative to k and c0, stall details with address markers as templates."""
-    rows, fixups = [], []
-    for i, (_, instr, pipe, clock, duration, partner, stalls, unpaired) in enumerate(records):
-        rows.append((instr, pipe, clock - c0, duration, None if partner is None else
-                     partner - k, stalls, unpaired))
+    relative to k and c0, stall details that name accesses as templates."""
+    relative, marked = [], []
+    for i, (_, instr, pipe, clock, duration, partner, stalls, unpaired) in enumerate(rows):
+        relative.append((instr, pipe, clock - c0, duration, None if partner is None else
+                         partner - k, stalls, unpaired))
         if any(_MARK in st.detail for st in stalls):
-            fixups.append((i, tuple(_template(st) for st in stalls)))
-    return _Entry(tuple(rows), tuple(fixups), c1 - c0, exit_state)
+            marked.append(i)
+    if not marked:
+        return _Entry(tuple(relative), (), (), c1 - c0, exit_state)
+    where = [(j, i) for j in range(len(rows)) for i in range(len(steps[k + j][1]))]
+    sources: dict[int, int] = {}  # access position -> index in `sources`
+    fixups = tuple((i, tuple(_template(st, where, sources) for st in rows[i][6]))
+                   for i in marked)
+    return _Entry(tuple(relative), fixups, tuple(where[p] for p in sources), c1 - c0,
+                  exit_state)
 
 
-def _template(stall: Stall) -> Stall | tuple:
+def _template(stall: Stall, where: list, sources: dict[int, int]) -> Stall | tuple:
     """A stall, or (reason, clocks, parts) when its detail names accesses: the parts
-    alternate text and (access, format spec)."""
+    alternate text and (index in the entry's sources, format spec)."""
     if _MARK not in stall.detail:
         return stall
-    parts = stall.detail.split(_MARK)
+    parts: list = stall.detail.split(_MARK)
     for i in range(1, len(parts), 2):
         position, spec = parts[i].split(":", 1)
-        parts[i] = (int(position), spec)  # type: ignore[call-overload]
+        parts[i] = (sources.setdefault(int(position), len(sources)), spec)
     return (stall.reason, stall.clocks, tuple(parts))
 
 
@@ -480,24 +503,20 @@ def _filled(template: Stall | tuple, addresses: list[int]) -> Stall:
 
 
 def _fill_rows(entry: _Entry, records: list, base: int, addresses: list[int]) -> None:
-    """Write the block's access addresses into the rows from `base` that name them."""
+    """Write the named accesses' addresses into the rows from `base` whose stalls name
+    them."""
     for row, stalls in entry.fixups:
         r = records[base + row]
         records[base + row] = (*r[:6], tuple(_filled(t, addresses) for t in stalls), r[7])
 
 
-def _addresses(steps: list, k: int, stop: int) -> list[int]:
-    """The data addresses of steps k..stop-1, in order (what stall details may name)."""
-    return [a for j in range(k, stop) for a, _, _ in steps[j][1]]
-
-
-def _replay(entry: _Entry, k: int, c0: int, addresses: list[int] | None,
-            records: list) -> None:
-    """Append a memo entry's rows for the block issued from step k at clock c0."""
+def _replay(entry: _Entry, k: int, c0: int, addresses: list[int], records: list) -> None:
+    """Append a memo entry's rows for the block issued from step k at clock c0, whose
+    named accesses had `addresses`."""
     base = len(records)
     records.extend([(k + i, instr, pipe, c0 + dc, d, None if q is None else k + q, st, u)
                     for i, (instr, pipe, dc, d, q, st, u) in enumerate(entry.rows)])
-    if addresses is not None:
+    if entry.fixups:
         _fill_rows(entry, records, base, addresses)
 
 
