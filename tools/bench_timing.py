@@ -1,27 +1,48 @@
 """Timing-model throughput: Trace steps timed per second, for each model, side by side.
 
-One process, one Trace per workload (recorded once, untimed), then each model times it:
-`count`, `pairing`, `full` and `full` on the P54C configuration. Workloads: the article's
-Z-buffer scanline (256 pixels), section #2 over 64 groups, and a long MMX loop. The project
-target for the `full` model is 300,000 instructions per second.
+One process, one set of Traces per workload (recorded once, untimed), then each model
+times them in order, a fresh model per round (cold caches, BTB and memo), as a render
+times its scanlines: `count`, `pairing`, `full` without memoization (`Options(memo=False)`)
+and `full` memoized (the default; `pentsim.timing.memo`). The memoized model's rows are
+built when something reads them, so it is timed twice: for the clocks alone (what a
+sampled render asks) and with every row built (what a report prints). Its hit rate is the
+share of steps replayed from the memo. Every memoized Timeline is checked against the
+unmemoized one, row by row. The garbage collector is off while timing.
 
-    python -m tools.bench_timing [--repeat R]
+Workloads: the article's Z-buffer scanline (256 pixels), section #2 over 64 groups, a long
+MMX loop, and the texture passes (woodPassMMX sqrt and linear, marblePassMMX) over 16
+consecutive scanlines of 220 pixels with 3 octaves. Times are the process's CPU time
+(`--wall`: the wall clock), the fastest of R rounds. Targets: the full model 300,000
+instructions per second; memoized, 1,500,000 on the texture passes and 5x the unmemoized
+model in the same run.
+
+    python -m tools.bench_timing [--repeat R] [--rows N]
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import struct
 import time
 from pathlib import Path
 
+from pentsim.charts.simulator import _machine, texture_workloads
 from pentsim.exec import Machine
 from pentsim.masm import assemble, assemble_text
 from pentsim.timing import Options, make_model
 from tools.bench_exec import MMX_LOOP
 
 ROOT = Path(__file__).resolve().parents[1]
+# CPU seconds of this process: on a machine shared with other work, wall time also counts
+# the time the process waited for a core (--wall measures that instead)
+CLOCK = time.process_time
 TARGET = 300_000
+MEMO_TARGET, MEMO_SPEEDUP = 1_500_000, 5.0
+ROW_V_STEP = (1 << 22) // 40  # 10.22: the next scanline is 1/40 texel further in v
+CONFIGS = (("count", "count", Options()), ("pairing", "pairing", Options()),
+           ("full", "full", Options(memo=False)), ("full memo", "full", Options()),
+           ("+ rows", "full", Options()))
 
 
 def _trace(program, entry: str, memory: dict):
@@ -31,40 +52,89 @@ def _trace(program, entry: str, memory: dict):
     return machine.call(entry).trace
 
 
-def workloads():
+def workloads(rows: int):
+    """(name, traces, is a texture pass) per workload."""
     scanline = assemble(ROOT / "asm/article/zbuf_scanline.asm")
-    yield "zbuf_scanline (256 px)", _trace(scanline, "zbuf_scanline", {
-        "n_pixels": struct.pack("<I", 256), "colors": bytes(range(256)) * 2})
+    yield "zbuf_scanline (256 px)", [_trace(scanline, "zbuf_scanline", {
+        "n_pixels": struct.pack("<I", 256), "colors": bytes(range(256)) * 2})], False
     part2 = assemble(ROOT / "asm/article/zbuf_part2.asm")
-    yield "zbuf_part2 (64 groups)", _trace(part2, "zbuf_part2",
-                                           {"n_groups": struct.pack("<I", 64)})
+    yield "zbuf_part2 (64 groups)", [_trace(part2, "zbuf_part2",
+                                            {"n_groups": struct.pack("<I", 64)})], False
     loop = assemble_text(MMX_LOOP, "mmx_loop.asm")
-    yield "MMX loop (20,000 iterations)", _trace(loop, "mmx_loop",
-                                                 {"iterations": struct.pack("<I", 20_000)})
+    yield "MMX loop (20,000 iterations)", [_trace(loop, "mmx_loop", {
+        "iterations": struct.pack("<I", 20_000)})], False
+    for w in texture_workloads():
+        machine = _machine(w, trace=True)
+        traces = []
+        for y in range(rows):
+            args = list(w.args)
+            args[1] = (args[1] + y * ROW_V_STEP) & 0xFFFFFFFF
+            traces.append(machine.call(w.entry, args=tuple(args)).trace)
+        yield f"{w.name.split(' (')[0]} ({rows} rows of 220 px, 3 oct)", traces, True
+
+
+def _time(config: tuple, traces: list, repeat: int) -> tuple[float, list, object]:
+    """The fastest of `repeat` rounds of a fresh model timing `traces` in order."""
+    label, model_name, options = config
+    best, timelines, model = float("inf"), [], None
+    for _ in range(repeat):
+        model = make_model(model_name, traces[0].program, options)
+        gc.disable()
+        try:
+            start = CLOCK()
+            timelines = [model.run(t) for t in traces]
+            if label == "+ rows":
+                for timeline in timelines:
+                    timeline.records  # noqa: B018 - builds the rows
+            best = min(best, CLOCK() - start)
+        finally:
+            gc.enable()
+    return best, timelines, model
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--repeat", type=int, default=3, help="take the best of R runs")
+    parser.add_argument("--repeat", type=int, default=3, help="take the best of R rounds")
+    parser.add_argument("--rows", type=int, default=16, help="scanlines per texture pass")
+    parser.add_argument("--wall", action="store_true",
+                        help="time with the wall clock instead of the process's CPU time")
     args = parser.parse_args()
-    configs = [("count", Options()), ("pairing", Options()), ("full", Options())]
-    ok = True
-    for name, trace in workloads():
-        print(f"{name}: {len(trace):,} instructions")
-        for model, options in configs:
-            best = float("inf")
-            for _ in range(args.repeat):
-                timer = make_model(model, trace.program, options)
-                t0 = time.perf_counter()
-                timeline = timer.run(trace)
-                best = min(best, time.perf_counter() - t0)
-            rate = len(trace) / best
-            print(f"  {model:<8} {rate:>12,.0f} instructions/s   {timeline.end:>9,} clocks")
-            if model == "full":
-                ok &= rate >= TARGET
+    global CLOCK
+    if args.wall:
+        CLOCK = time.perf_counter
+    full_ok, memo_ok = True, True
+    for name, traces, texture in workloads(args.rows):
+        n = sum(len(t) for t in traces)
+        print(f"{name}: {n:,} instructions")
+        rates, reference = {}, None
+        for config in CONFIGS:
+            seconds, timelines, model = _time(config, traces, args.repeat)
+            label = config[0]
+            rates[label] = rate = n / seconds
+            clocks = sum(t.clocks for t in timelines)
+            extra = ""
+            if label == "full":
+                reference = [(t.records, t.end) for t in timelines]
+            elif label.startswith(("full memo", "+")):
+                same = [(t.records, t.end) for t in timelines] == reference
+                extra = f"   hit rate {model.stats.hit_rate:6.1%}" + \
+                    ("" if same else "   ROWS DIFFER FROM full")
+                memo_ok &= same
+            speedup = f"  x{rate / rates['full']:.1f}" if "full" in rates and \
+                label != "full" and label not in ("count", "pairing") else ""
+            print(f"  {label:<10} {rate:>12,.0f} instructions/s{speedup:<7} "
+                  f"{clocks:>10,} clocks{extra}")
+        full_ok &= rates["full"] >= TARGET
+        if texture:
+            memo_ok &= rates["full memo"] >= MEMO_TARGET and \
+                rates["full memo"] >= MEMO_SPEEDUP * rates["full"]
         print()
-    print(f"target for the full model: {TARGET:,} instructions/s -> {'met' if ok else 'MISSED'}")
-    return 0 if ok else 1
+    print(f"target for the full model: {TARGET:,} instructions/s -> "
+          f"{'met' if full_ok else 'MISSED'}")
+    print(f"target for the memoized full model on the texture passes: {MEMO_TARGET:,} "
+          f"instructions/s and {MEMO_SPEEDUP:g}x the full model, rows identical -> "
+          f"{'met' if memo_ok else 'MISSED'}")
+    return 0 if full_ok and memo_ok else 1
 
 
 if __name__ == "__main__":
