@@ -3,8 +3,8 @@
 The model (`p55c.py`) reads every machine parameter from a `CpuDescription` and has no
 branch on a CPU's name: caches, write buffers, decoder and prefix rules, the decode FIFO,
 the branch predictor and its costs, miss costs, and the per-CPU differences in the
-instruction timing classes all live here, each field with its source (sections of
-docs/timing-rules.md, which cites the primary sources: A00 = Agner Fog's Pentium manual,
+instruction timing classes all live here, each field with its source (`[timing-rules#agi]`
+is docs/timing-rules.md#agi, which cites the primary sources: A00 = Agner Fog's Pentium manual,
 GPBB = Abrash's Black Book, IDB = Intel's data book, VT = Intel VTune help, P54C-M = the
 InstLatX86 measurements of a P54C in docs/data/).
 
@@ -142,8 +142,12 @@ P54C = CpuDescription(
     # RET 2 predicted / 5 mispredicted = 3 [A00 §28.1]
     jcc_mispredict=(3, 4), jmp_mispredict=2, ret_mispredict=3,
     miss_ns=_MISS_NS, write_ns=_WRITE_NS,
-    # RDTSC: PPlain 6, PMMX 8 [A00 §28.1 note j]
-    class_overrides=MappingProxyType({}),
+    # RDTSC in user mode: 12 measured (Agner's PPlain figure is 11) [A00 §28.1 note j;
+    # P54C-M 555]; LAHF/SAHF 3 measured where Agner's table says 2 [P54C-M 475-476]
+    class_overrides=MappingProxyType({
+        "rdtsc": MappingProxyType({"clocks": 12, "source": "P54C-M 555 (A00: 11)"}),
+        "lahf": MappingProxyType({"clocks": 3, "source": "P54C-M 475 (A00: 2)"}),
+        "sahf": MappingProxyType({"clocks": 3, "source": "P54C-M 476 (A00: 2)"})}),
 )
 
 CPUS: dict[str, CpuDescription] = {}

@@ -11,8 +11,9 @@ control transfer, or at the end of the Trace) are a function of three things alo
 3. the outcomes of the block's address-dependent events, in order: the data cache's answer
    to each access (lines missed), each access's misalignment, the code cache's answer to
    each code-line read, the bank conflict of each pair whose halves both touch memory,
-   the predictor's verdict on the final control transfer, and the control words that
-   FLDCW steps load.
+   the predictor's verdict on the final control transfer; and the run's facts about the
+   block's steps (`Trace.cw_loads`: the control word an FLDCW loads; `Trace.notes`: an
+   operand fact such as a zero divisor).
 
 `MemoModel.run` walks the Trace block by block. For each it first plays the events on the
 real caches and predictor, exactly as the model would (the same calls, in the same order:
@@ -27,11 +28,11 @@ stores the rows, the clocks and the exit state under the key.
 Why a hit is the same as simulating
 -----------------------------------
 Simulating the block reads nothing but the block's steps, the model's static tables, the
-pipeline state, the three structures' answers and `cw_loads` (read only at the block's
-own steps, and in the key). Its results are the rows, the exit state and the clocks. So it
-suffices that (a) equal normal forms make the simulation produce the same rows and clocks
-(shifted by c0) and exit states with the same normal form, and (b) the stored rows do not
-depend on anything outside the key.
+pipeline state, the three structures' answers and the run's facts (read only at the
+block's own steps, and in the key). Its results are the rows, the exit state and the
+clocks. So it suffices that (a) equal normal forms make the simulation produce the same
+rows and clocks (shifted by c0) and exit states with the same normal form, and (b) the
+stored rows do not depend on anything outside the key.
 
 (a) The normal form keeps every attribute exactly, relative to c0, except clocks that are
 only ever compared with a slot's start (`x > start` or `x + d > start`). Slots start in
@@ -39,7 +40,8 @@ order, each at or after `self.clock` = c0, so once x + d <= c0 every later compa
 false: such x are replaced by the cap c0 - d, for which the comparisons are false too. The
 caps, each beside the comparison it rests on in `pipeline_state`: `ready` (store-early data:
 `ready + 1 > start`) drops entries before c0; `fp_ready` caps at -1 (`ready + 1 > start`
-for FST's data, `ready > start` otherwise), `fp_free` and `multiplier_free` at 0,
+for FST's data, `ready > start` otherwise), `fp_free`, `multiplier_free` and
+`divider_free` at 0,
 `last_fmul` at -2, `last_fp_end` at -4; the write buffers are a multiset (the earliest is
 reused; which index holds it changes nothing), sorted, capped at 0. The decoder's redirect
 is compared with the decoder's clock, which never decreases: a redirect not after it is
@@ -59,8 +61,10 @@ address of that access into it. (The model formats addresses only with format sp
 f-strings do; the tests that compare every report with and without memoization would see
 an address taken any other way.)
 
-What this leaves to simulation, every time: blocks with a REP string instruction (their
-clocks count iterations) and, on the P54C, blocks holding an instruction not yet executed
+What this leaves to simulation, every time: blocks with an instruction whose clocks the
+model takes from the run's data (`TimingClass.data`: a REP string's iterations, PUSHA's
+stack alignment, BSF/BSR's bits, CPUID's leaf) and, on the P54C, blocks holding an
+instruction not yet executed
 (the first-time pairing rule). The memo table lives as long as the model, so warm runs and
 a render's scanlines share it; it stops growing at `MAX_ENTRIES` (later cases simulate).
 Disabled rules change nothing above: a rule that is off only removes comparisons.
@@ -166,12 +170,13 @@ class _CodeReplay:
 class MemoModel(P55CModel):
     """The full model with its blocks memoized: the same Timeline, most blocks replayed.
 
-    A block's events (`_play`) are a tuple (data, code, answer, banks, loads): the data
+    A block's events (`_play`) are a tuple (data, code, answer, banks, facts): the data
     accesses that missed or are misaligned as (access, lines missed, misaligned), the code
     reads that missed as (step, lines missed), the predictor's verdict on the final control
     transfer (None: none asked), the U steps of the pairs whose halves conflict in a bank
-    (None while the block's pairs are unknown), and the block's FLDCWs as (step, control
-    word). Steps and accesses count from the block's first.
+    (None while the block's pairs are unknown), and the run's facts about its steps (()
+    when the run has none, else the FLDCWs' control words and the notes, each as (step,
+    value)). Steps and accesses count from the block's first.
     """
 
     def __init__(self, program: Program, options: Options | None = None):
@@ -204,7 +209,8 @@ class MemoModel(P55CModel):
         n, k, clock = len(steps), 0, 0
         state = self._intern(self.pipeline_state())
         live = True  # the model's attributes hold the current state (else only `state`)
-        loads = (trace.cw_loads, sorted(trace.cw_loads))
+        facts = [(d, sorted(d)) for d in (trace.cw_loads, trace.notes)] \
+            if trace.cw_loads or trace.notes else []
         stats, memo, lengths = self.stats, self.memo, self.block_length
         while k < n:
             first = steps[k][0]
@@ -215,7 +221,7 @@ class MemoModel(P55CModel):
             events = None
             fetched = self.fetched_line
             if self._memoizable(block, steps, k, stop):
-                events = self._play(steps, k, stop, block, loads)
+                events = self._play(steps, k, stop, block, facts)
                 entry = memo.get(self._key(block, state, events))
                 if entry is not None:
                     stats.hits += 1
@@ -258,12 +264,13 @@ class MemoModel(P55CModel):
         return state
 
     def _memoizable(self, block: tuple, steps: list, k: int, stop: int) -> bool:
-        """Not a block with a REP string instruction, a straight run of steps, and on the
-        P54C (first-time pairing) one whose instructions all ran before."""
+        """Not a block with an instruction whose clocks come from the run's data, a
+        straight run of steps, and on the P54C (first-time pairing) one whose instructions
+        all ran before."""
         ok = self.eligible.get(block)
         first, length, _ = block
         if ok is None:
-            ok = not any(self.info[i].tc.per_iteration for i in range(first, first + length))
+            ok = all(self.info[i].tc.data is None for i in range(first, first + length))
             if ok and self.first_time and not all(i in self.seen for i in
                                                   range(first, first + length)):
                 return False  # asked again next time
@@ -271,7 +278,7 @@ class MemoModel(P55CModel):
         return ok and steps[stop - 1][0] == first + length - 1
 
     # ---- the events -----------------------------------------------------------------------
-    def _play(self, steps: list, k: int, stop: int, block: tuple, loads: tuple) -> tuple:
+    def _play(self, steps: list, k: int, stop: int, block: tuple, facts: list) -> tuple:
         """Play the block's address-dependent events on the real caches and predictor, as
         the model's own issue of the block would (`_memory_waits`, `_fetch`, `predict`),
         and return them (see the class docstring)."""
@@ -284,8 +291,8 @@ class MemoModel(P55CModel):
         pairs = self.pairs.get(block[:2])
         banks = () if not on["imperfect.bank"] else \
             None if pairs is None else self._banks(steps, k, pairs)
-        cw, cw_steps = loads
-        return data, code, answer, banks, _loads(cw, cw_steps, k, stop) if cw_steps else ()
+        return data, code, answer, banks, \
+            tuple(_at(d, keys, k, stop) for d, keys in facts) if facts else ()
 
     def _play_data(self, steps: list, k: int, stop: int) -> tuple:
         """(access, lines missed, misaligned) of the block's accesses that missed or are
@@ -451,12 +458,13 @@ def _block_lengths(info: list) -> list[int]:
     return lengths
 
 
-def _loads(cw_loads: dict[int, int], cw_steps: list[int], k: int, stop: int) -> tuple:
-    """(step - k, control word) of the FLDCWs among steps k..stop-1."""
-    i = bisect_left(cw_steps, k)
+def _at(facts: dict[int, int], steps: list[int], k: int, stop: int) -> tuple:
+    """(step - k, value) of the `facts` (a run's data by step, whose steps are `steps`,
+    sorted) among steps k..stop-1."""
+    i = bisect_left(steps, k)
     out = []
-    while i < len(cw_steps) and cw_steps[i] < stop:
-        out.append((cw_steps[i] - k, cw_loads[cw_steps[i]]))
+    while i < len(steps) and steps[i] < stop:
+        out.append((steps[i] - k, facts[steps[i]]))
         i += 1
     return tuple(out)
 

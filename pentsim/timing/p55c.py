@@ -1,16 +1,15 @@
 """The P55C (and P54C) U/V pipe model over a Trace: pairing, stalls, clocks, and reasons.
 
-In-order, two pipes in lockstep (timing reference §2.1): each issue slot takes the next
-instruction for U and, when every pairing rule allows, the one after it for V; the slot
-starts when its instructions are decoded, their operands are ready and nothing else blocks
-them, and it lasts as long as its slower half (or the imperfect-pairing matrix says). The
-rules are methods named after `options.RULES`; each checks `self.on[name]` so that any
-one can be switched off for ablation.
+In-order, two pipes in lockstep (docs/timing-rules.md#the-issue-model): each issue slot
+takes the next instruction for U and, when every pairing rule allows, the one after it for
+V; the slot starts when its instructions are decoded, their operands are ready and nothing
+else blocks them, and it lasts as long as its slower half (or the imperfect-pairing matrix
+says). The rules are methods named after `options.RULES`; each checks `self.on[name]` so
+that any one can be switched off for ablation.
 
 Not modelled (the reference gives no usable rule, or the listings do not need it): the L2
 cache and DRAM pages (every miss costs `miss_clocks`), self-modifying code, segment loads,
-interrupts, the P54C BTB's tagging by the preceding pair, close-jump BTB aliasing, and
-string instructions (pentsim does not execute them).
+interrupts, the P54C BTB's tagging by the preceding pair, and close-jump BTB aliasing.
 """
 
 from __future__ import annotations
@@ -23,6 +22,7 @@ from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
 from pentsim.timing.cache import Cache
 from pentsim.timing.classes import timing_class
+from pentsim.timing.operands import ZERO
 from pentsim.timing.options import RULES, Options
 from pentsim.timing.static import StaticInfo, static_table
 from pentsim.timing.timeline import Stall, Timeline
@@ -33,7 +33,7 @@ _MEM_CLASS = {"none": 0, "mov": 0, "rm": 1, "rmw": 2}
 _FXCH_PARTNERS = {"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
                   "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
                   "fdivrp"}
-_CONDITIONAL = {"jcc", "loop", "jecxz"}
+_CONDITIONAL = {"jcc", "loop", "loopcc", "jecxz"}
 _UNKNOWN = object()  # not yet in the pair-decision cache
 _FDIV = frozenset({"fdiv", "fdivr", "fdivp", "fdivrp"})
 _PRECISION = {0: 24, 1: 64, 2: 53, 3: 64}  # x87 PC field -> significand bits (01 reserved)
@@ -104,7 +104,7 @@ class P55CModel:
         self.fdiv_classes: dict = {}
         self.duration_cache: dict[tuple[int, int], int] = {}
         # registers each instruction writes -> whether as a stack op (no AGI on ESP after it)
-        self.written = [{reg: s.stack_writer and reg == "esp" for reg in s.writes}
+        self.written = [{reg: reg in s.agi_free for reg in s.writes}
                         for s in self.info]
 
     # ---- the run ----------------------------------------------------------------------
@@ -136,8 +136,8 @@ class P55CModel:
                 members = [k]
                 issue_clock, stalls = self._start(members, steps)
                 duration = self.cost[ui]
-                if duration < 0:  # data-dependent: a REP string instruction
-                    duration = self._repeat_clocks(info[ui], steps[k][1])
+                if duration < 0:  # the clocks depend on the run (REP count, bits, leaf)
+                    duration = self._dynamic_clocks(info[ui], k, steps)
                 self._commit(members, steps, issue_clock, duration)
                 append((k, info[ui].instr, "U", issue_clock, duration, None,
                         tuple(stalls[0]) if stalls[0] else (),
@@ -159,6 +159,7 @@ class P55CModel:
         self.clock = 0  # earliest start of the next slot
         self.precision = _PRECISION[(trace.start_cw >> 8) & 3]  # x87 PC: FDIV's clocks
         self.cw_loads = trace.cw_loads  # step -> control word its FLDCW loaded
+        self.notes = trace.notes  # step -> operand facts (timing/operands.py)
         # register -> (clock its value is ready, line of its writer): the end of its slot
         self.ready: dict[str, tuple[int, int]] = {}
         # the registers whose value is ready later than that (MMX multiply results)
@@ -170,6 +171,7 @@ class P55CModel:
         self.last_fmul = -10
         self.last_fp_end = -10  # the clock after the last FP instruction (FNSTSW's wait)
         self.multiplier_free = 0  # integer MUL/IMUL may start (after FDIV/FSQRT)
+        self.divider_free = 0  # the next FDIV/FSQRT may start
         self.top = 0
         self.after_emms = False
         self.last_mode = ""  # "mmx" or "x87": the family of the last such instruction
@@ -352,6 +354,10 @@ class P55CModel:
             stalls.append(Stall("FPU busy", wait, "FNSTSW waits 4 clocks after an FP "
                                 "instruction"))
             start += wait
+        if s.tc.unit == "divider" and self.divider_free > start:
+            stalls.append(Stall("FPU busy", self.divider_free - start, "the divider is busy "
+                                "until the last clock of the previous FDIV/FSQRT"))
+            start = self.divider_free
         if s.instr.mnemonic in ("fmul", "fmulp") and self.last_fmul + 2 > start:
             stalls.append(Stall("FPU busy", self.last_fmul + 2 - start,
                                 "FMUL cannot start in the clock after an FMUL"))
@@ -378,8 +384,8 @@ class P55CModel:
             stack_writer = self.prev_writes.get(reg)
             if stack_writer is None:
                 continue
-            if reg == "esp" and stack_writer:
-                continue  # ESP changed by PUSH/POP/CALL/RET is predicted: no AGI [A00 §9]
+            if stack_writer:
+                continue  # ESP of PUSH/POP/CALL/RET (predicted [A00 §9]), ESI/EDI of a string op
             return reg
         return None
 
@@ -572,7 +578,7 @@ class P55CModel:
         it when their trailing overlap clocks begin (the overlap is the hardware's, not a
         rule: `x87.latency` governs only the waits for results and for the FPU). -1 marks
         a cost that depends on the run (`_repeat_clocks`)."""
-        if s.tc.per_iteration:
+        if s.tc.data:
             return -1
         if s.instr.mnemonic == "fxch" and not self.on["x87.fxch"]:
             return 0
@@ -580,10 +586,26 @@ class P55CModel:
             return max(1, s.tc.clocks - s.tc.int_overlap)
         return s.tc.clocks
 
-    def _repeat_clocks(self, s: StaticInfo, accesses: tuple) -> int:
-        """A REP string instruction: base + per-iteration clocks for the iterations its
-        memory accesses show [A00 §28.1]."""
-        return s.tc.clocks + s.tc.per_iteration * (len(accesses) // s.tc.accesses)
+    def _dynamic_clocks(self, s: StaticInfo, k: int, steps) -> int:
+        """Clocks that depend on the run. A REP string instruction: base + per-iteration
+        clocks for the iterations its memory accesses show [A00 §28.1]. BSF/BSR: about
+        11 + 2n for n bits scanned [A97], 6 (BSF) / 7 (BSR) for a zero source [P54C-M].
+        CPUID: 14 for leaf 0, 16 for the others [P54C-M]. 16-bit PUSHA/POPA: 9 when SP is
+        divisible by 4, else 5 [A00 §28.1]."""
+        tc = s.tc
+        if tc.data == "rep":
+            return tc.clocks + tc.per_iteration * (len(steps[k][1]) // tc.accesses)
+        if tc.data == "stack_alignment":  # the lowest stack address is SP (after PUSHA)
+            accesses = steps[k][1]
+            return 9 if accesses and min(a for a, _, _ in accesses) % 4 == 0 else tc.clocks
+        note = self.notes.get(k)
+        if note is None:
+            return tc.clocks
+        if tc.data == "bitscan":
+            if note < 0:
+                return 6 if s.instr.mnemonic == "bsf" else 7
+            return tc.clocks + 2 * note
+        return 14 if note == 0 else 16  # cpuid
 
     # ---- after the slot ---------------------------------------------------------------
     def _commit(self, members: list[int], steps, start: int, duration: int) -> None:
@@ -622,7 +644,7 @@ class P55CModel:
                                                 f"line {s.instr.loc.line}")
                 continue
             if s.family == "x87":
-                self._commit_fp(s, start)
+                self._commit_fp(s, start, self.notes.get(member))
             self.after_emms = s.instr.mnemonic == "emms"
             self.last_mode = s.family
         self.prev_writes = prev
@@ -635,7 +657,7 @@ class P55CModel:
             # `end + penalty` (the penalty is the refill of the stages before EX)
             self.redirect = end + penalty - self.refill
 
-    def _commit_fp(self, s: StaticInfo, start: int) -> None:
+    def _commit_fp(self, s: StaticInfo, start: int, note: int | None) -> None:
         if s.kind == "fxch":  # a rename: the pending results move with the registers
             a, b = self.top & 7, (self.top + s.fp_reads[1]) & 7
             self.fp_ready[a], self.fp_ready[b] = self.fp_ready[b], self.fp_ready[a]
@@ -643,13 +665,16 @@ class P55CModel:
         tc = s.tc
         if s.instr.mnemonic in _FDIV:  # 19/33/39 clocks by the precision in force [A00 §28.2]
             tc = self._fdiv_class(s)
+        if note == ZERO and tc.early is not None:  # a zero operand finishes early
+            tc = tc.early
         if self.on["x87.latency"]:
             self.fp_free = start + max(1, tc.clocks - tc.fp_overlap)
             if s.instr.mnemonic not in ("fnstsw", "fstsw", "fnstcw", "fstcw", "fldcw"):
                 self.last_fp_end = start + max(1, tc.clocks - tc.int_overlap)
-            if s.instr.mnemonic in ("fdiv", "fdivr", "fdivp", "fdivrp", "fsqrt"):
+            if tc.unit == "divider":
                 # FDIV and FSQRT use the FP multiplier that integer MUL/IMUL need [GPBB ch.63]
                 self.multiplier_free = start + tc.clocks
+                self.divider_free = start + tc.clocks - tc.divide_overlap
         if s.instr.mnemonic in ("fmul", "fmulp"):
             self.last_fmul = start
         if s.instr.mnemonic in ("fninit", "finit"):
@@ -706,13 +731,14 @@ class P55CModel:
     # `start` is at least `self.clock`). Equal forms mean equal timing of everything after;
     # `set_pipeline_state` puts a form back at another clock. The code and data caches, the
     # predictor and `seen` persist across runs and are not in it; neither are the run's
-    # data (`cw_loads`) and the code line last fetched (which only decides which code-cache
-    # reads happen: `pentsim.timing.memo` replays the caches and the predictor itself).
+    # data (`cw_loads`, `notes`: read only at their own steps) and the code line last
+    # fetched (which only decides which code-cache reads happen): `pentsim.timing.memo`
+    # keys and replays those itself.
     PIPELINE_STATE = ("clock", "precision", "ready", "late", "penalty", "prev_writes",
                       "fp_ready", "fp_free", "last_fmul", "last_fp_end", "multiplier_free",
-                      "top", "after_emms", "last_mode", "write_buffers", "dec_clock",
-                      "dec_used", "issued", "slot_issue", "redirect")
-    RUN_DATA = ("cw_loads", "fetched_line")
+                      "divider_free", "top", "after_emms", "last_mode", "write_buffers",
+                      "dec_clock", "dec_used", "issued", "slot_issue", "redirect")
+    RUN_DATA = ("cw_loads", "notes", "fetched_line")
 
     def pipeline_state(self) -> tuple:
         """The pipeline state in its normal form (see above): a hashable tuple."""
@@ -730,6 +756,7 @@ class P55CModel:
             max(self.last_fmul - c, -2),  # `last_fmul + 2 > start`
             max(self.last_fp_end - c, -4),  # `last_fp_end + 4 > start`
             max(self.multiplier_free - c, 0),  # `multiplier_free > start`
+            max(self.divider_free - c, 0),  # `divider_free > start`
             self.top, self.after_emms, self.last_mode,
             # `buffers[i] > start`, then the earliest is reused: a multiset
             tuple(sorted(max(t - c, 0) for t in self.write_buffers)),
@@ -766,8 +793,8 @@ class P55CModel:
         """Put back a `pipeline_state` form, the next slot starting at `clock` with trace
         step `step`."""
         (self.precision, ready, late, self.penalty, prev, fp_ready, fp_free, last_fmul,
-         last_fp_end, multiplier_free, self.top, self.after_emms, self.last_mode, buffers,
-         decoder) = state
+         last_fp_end, multiplier_free, divider_free, self.top, self.after_emms,
+         self.last_mode, buffers, decoder) = state
         c = self.clock = clock
         self.ready = {reg: (c + t, line) for reg, t, line in ready}
         self.late = {reg: (c + t, line) for reg, t, line in late}
@@ -775,6 +802,7 @@ class P55CModel:
         self.fp_ready = [c + t for t in fp_ready]
         self.fp_free, self.last_fmul = c + fp_free, c + last_fmul
         self.last_fp_end, self.multiplier_free = c + last_fp_end, c + multiplier_free
+        self.divider_free = c + divider_free
         self.write_buffers = [c + t for t in buffers]
         if self.slot_decoder:
             start, recent, _ = decoder

@@ -30,6 +30,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pentsim import load
+from pentsim.exec import Machine
 from pentsim.exec.machine import Trace
 from pentsim.isa.registers import GPR32
 from pentsim.kernels.harness import KernelMachine, load_passes
@@ -44,6 +45,7 @@ from pentsim.report.schema import report_json
 from pentsim.report.text import summary_text, table_text, timeline_text
 from pentsim.timing import MemoModel, Options, P55CModel, make_model, time_call
 from pentsim.timing.memo import MemoTimeline
+from pentsim.timing.operands import probes
 from pentsim.timing.options import RULES
 from pentsim.timing.p55c import _aligned
 from tests.oracle.test_listings_unicorn import LISTINGS
@@ -173,7 +175,8 @@ X87 = [["fld qword ptr val", "fadd st, st(0)", "fstp qword ptr val"],
         "fstp st", "fstp st"],
        ["fld qword ptr val", "fdiv qword ptr val", "fstp st"],
        ["fldcw word ptr cw24"], ["fldcw word ptr cw64"],
-       ["fild dword ptr mydata", "fistp dword ptr mydata"]]
+       ["fild dword ptr mydata", "fistp dword ptr mydata"],
+       ["fld qword ptr [esi+{far}]", "fdiv qword ptr val", "fstp st"]]
 
 
 def random_program(rng: random.Random, cpu: str) -> tuple[str, str]:
@@ -194,7 +197,7 @@ def random_program(rng: random.Random, cpu: str) -> tuple[str, str]:
             if rng.random() < 0.15:
                 lines.append("    emms")
         elif pick < 0.45:
-            lines += [f"    {line}" for line in rng.choice(X87)]
+            lines += [f"    {_fill(rng, line)}" for line in rng.choice(X87)]
         else:
             lines.append(f"    {_fill(rng, rng.choice(INTEGER))}")
     lines += [f"    add esi, {rng.randint(1, 40)}", "    add eax, ecx", "    dec ecx",
@@ -224,9 +227,9 @@ def run_random(seed: int, cpu: str, disabled: frozenset[str], warm: bool,
 
 
 def _traces(program: Program, regs: dict, warm: bool) -> list[Trace]:
-    from pentsim.exec import Machine
-
-    machine = Machine(program, trace=True)
+    """One call of `f` (two with `warm`) on one machine, with the operand probes the
+    model reads (`pentsim.timing.operands`)."""
+    machine = Machine(program, trace=True, probes=probes(program))
     for name, value in regs.items():
         machine.set_register(name, value)
     return [machine.call("f", args=(0, 0, 0, 0)).trace for _ in range(2 if warm else 1)]

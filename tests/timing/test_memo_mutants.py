@@ -27,7 +27,7 @@ from pentsim.timing.p55c import P55CModel
 from tests.timing import HEAD, buffer_regs
 from tests.timing.test_memo import Recorder, _traces, run_random, time_both
 
-# The events tuple: (data, code, answer, banks, loads); data entries (access, missed,
+# The events tuple: (data, code, answer, banks, facts); data entries (access, missed,
 # misaligned).
 EVENT_MUTANTS = {
     "block end": lambda block, state, e: ((*block[:2], False), state, e),
@@ -38,7 +38,8 @@ EVENT_MUTANTS = {
     "code misses": lambda block, state, e: (block, state, (e[0], ()) + e[2:]),
     "prediction": lambda block, state, e: (block, state, e[:2] + (None,) + e[3:]),
     "bank conflicts": lambda block, state, e: (block, state, e[:3] + ((),) + e[4:]),
-    "FLDCW loads": lambda block, state, e: (block, state, e[:4] + ((),)),
+    "FLDCW loads": lambda block, state, e: (block, state, e[:4] + (e[4][1:],)),
+    "operand notes": lambda block, state, e: (block, state, e[:4] + (e[4][:1],)),
 }
 
 
@@ -59,8 +60,12 @@ WRITTEN = {
     "fldcw": ("    mov ecx, 6\ntop:\n    fldcw word ptr cwseq[ecx*2]\n"
               "    fld qword ptr val\n    fdiv qword ptr val\n    fstp st\n    dec ecx\n"
               "    jnz top"),
+    # the dividend is 0, 1.5, 1.5, 0, 1.5, 1.5 in turn: a zero one finishes early
+    "notes": ("    mov ecx, 6\ntop:\n    fld qword ptr dividends[ecx*8]\n"
+              "    fdiv qword ptr val\n    fstp st\n    dec ecx\n    jnz top"),
 }
-SEQUENCE = "cwseq DW 0, 007Fh, 007Fh, 037Fh, 007Fh, 007Fh, 037Fh\n"
+SEQUENCE = "cwseq DW 0, 007Fh, 007Fh, 037Fh, 007Fh, 007Fh, 037Fh\n" \
+    "dividends REAL8 0.0, 1.5, 1.5, 0.0, 1.5, 1.5, 0.0\n"
 # A loop whose body ends with a JNZ issued alone in U (ADD / SAR+DEC / JNZ): mid-trace
 # the row says why nothing paired with it; as the last step of a Trace, nothing.
 LOOP = "    mov ecx, 5\ntop:\n    add eax, ecx\n    sar eax, 1\n    dec ecx\n    jnz top"
@@ -155,8 +160,8 @@ def started(model_class: type[P55CModel]) -> type[P55CModel]:
 
 
 STATE_PARTS = ("precision", "ready", "late", "penalty", "prev_writes", "fp_ready", "fp_free",
-               "last_fmul", "last_fp_end", "multiplier_free", "top", "after_emms",
-               "last_mode", "write_buffers", "decoder")
+               "last_fmul", "last_fp_end", "multiplier_free", "divider_free", "top",
+               "after_emms", "last_mode", "write_buffers", "decoder")
 _ST0 = (3, -1, -1, -1, -1, -1, -1, -1)  # physical register 0 ready 3 clocks on
 # part -> (the call's body, the changed value; or for `top`, a base change too)
 STATE_CASES = {
@@ -170,6 +175,7 @@ STATE_CASES = {
     "last_fmul": ("    fld qword ptr val\n    fmul st, st(0)\n    fstp st", 0),
     "last_fp_end": ("    fnstsw ax", 0),
     "multiplier_free": ("    imul ebx", 5),
+    "divider_free": ("    fld qword ptr val\n    fdiv qword ptr val\n    fstp st", 9),
     "top": ("    fadd st, st(0)", 7),  # from a base where physical 7 is pending
     "after_emms": ("    fld qword ptr val\n    fstp st", True),
     "last_mode": ("    paddw mm0, mm1", "x87"),
@@ -189,11 +195,11 @@ def _state_case(part: str, memo_class: type[MemoModel]) -> tuple[list, list]:
               started(memo_class)(program, Options())]
     base = list(_reset_form(models[0], traces[0]))
     if part == "top":
-        base[5] = (-1,) * 7 + (3,)
+        base[STATE_PARTS.index("fp_ready")] = (-1,) * 7 + (3,)
     changed = list(base)
     if part == "decoder":
-        dec, used, redirect, recent = base[14]
-        changed[14] = (dec + 3, 0, redirect + 3, recent)
+        dec, used, redirect, recent = base[i]
+        changed[i] = (dec + 3, 0, redirect + 3, recent)
     else:
         changed[i] = value
     out = []
