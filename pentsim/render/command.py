@@ -22,7 +22,7 @@ from pentsim.kernels.harness import KernelMachine
 from pentsim.kernels.scene import MAX_SIZE, TEXTURES, Scene
 from pentsim.masm.errors import PentsimError, did_you_mean
 from pentsim.reference import textures
-from pentsim.render import image, lighting, sampling
+from pentsim.render import accuracy, image, lighting, sampling
 from pentsim.render.metrics import compare
 
 MAX_OCTAVES = 10
@@ -170,7 +170,7 @@ def _ideal(scene: Scene, effect: int | None) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     scene = scene_from_args(args)
-    timed = sampling.report_machine(args, scene)  # None unless a report is asked for
+    timed = accuracy.report_machine(args, scene)  # None unless a report is asked for
     effect = None if args.lighting == "none" else int(args.lighting)
     label = f"pentsim render {scene.texture} {scene.width}x{scene.height}"
     out = args.out or f"{scene.texture}.png"
@@ -195,7 +195,7 @@ def run(args: argparse.Namespace) -> int:
         if against is None:
             raise PentsimError("--diff needs a reference (--reference exact, ideal or both)")
         image.write_png(args.diff, image.difference(done.pixels, against, scene.fmt))
-    sampling.report_render(timed)
+    accuracy.report_render(timed)
     return status
 
 

@@ -313,9 +313,16 @@ def add_report_options(parser: argparse.ArgumentParser) -> None:
                    help="time only scanlines 0, K, 2K, ... and extrapolate (implies "
                         f"--report); the error is measured too for renders up to "
                         f"{AUTO_CHECK_PIXELS:,} pixels")
+    g.add_argument("--error", metavar="E",
+                   help="time only as many scanlines, chosen by stratum, as keep the "
+                        "estimate within E (e.g. 1%%) at 99%% confidence, and print its "
+                        "bound (implies --report); the error is measured too for renders "
+                        f"up to {AUTO_CHECK_PIXELS:,} pixels")
+    g.add_argument("--no-memo", action="store_true",
+                   help="time without memoization (the same clocks, slower: to compare)")
     g.add_argument("--check-sample", action="store_true",
-                   help="with --sample, also time every scanline and print the estimate's "
-                        "measured error, whatever the size")
+                   help="with --sample or --error, also time every scanline and print the "
+                        "estimate's measured error, whatever the size")
 
 
 def parse_sample(text: str | None) -> int | None:
@@ -338,7 +345,12 @@ def report_machine(args: argparse.Namespace, scene: Scene,
         return None
     k = k or 1
     check = check or (k > 1 and scene.width * scene.height <= AUTO_CHECK_PIXELS)
-    return TimedKernelMachine(scene.fmt, program, (k,), check=check)
+    return TimedKernelMachine(scene.fmt, program, (k,), check=check, options=options(args))
+
+
+def options(args: argparse.Namespace) -> Options:
+    """The timing options `pentsim render` asks for (--no-memo)."""
+    return Options(memo=not getattr(args, "no_memo", False))
 
 
 def report_text(machine: TimedKernelMachine) -> str:
@@ -384,5 +396,5 @@ def report_render(machine: TimedKernelMachine | None, out: TextIO | None = None)
 
 __all__ = ["AUTO_CHECK_PIXELS", "Estimate", "RowTiming", "TimedKernelMachine",
            "add_report_options", "chart_points", "error_points", "extrapolate",
-           "parse_sample", "points_from_costs", "report_machine", "report_render",
+           "options", "parse_sample", "points_from_costs", "report_machine", "report_render",
            "report_text", "sample_sweep", "warm_data_cache"]

@@ -1,0 +1,397 @@
+"""Time a render to the accuracy asked for: `pentsim render ... --report --error 1%`.
+
+The clocks of a whole frame are the sum of its scanlines' clocks. Timing every scanline
+costs a traced run of every one; this times as few as the asked error allows and says how
+far off the total may be.
+
+1. Draw the image without a Trace (the fast path; the row's pass instructions are counted
+   as it goes: `CountingKernelMachine`).
+2. Group the scanlines after the first into strata by what makes their cost differ: the
+   instructions their pass calls run, which follow the span lengths (a Z-buffer's visible
+   run, a perspective scanline's cuts) and the texture's work per pixel. Scanlines of one
+   stratum run nearly the same code, so their clocks per instruction are close.
+3. Time a few scanlines of each stratum (spread evenly down the image), each right after
+   its upper neighbour, which the model also times (its clocks discarded) so that the data
+   cache, code cache and BTB the scanline meets hold what the row above left in them, as
+   when every scanline is timed in order. The first scanline is always timed, from cold
+   caches, and counts once: it pays the cold start. (`RowTimer`)
+4. Estimate each stratum's total as its sampled clocks per instruction times its
+   instructions (a ratio estimator), and bound the error from the spread of the sampled
+   scanlines about that ratio: the standard error of a stratified ratio estimate, with the
+   finite-population correction, times Student's t at 99% confidence for the degrees of
+   freedom the strata's samples give (2.576 for many, 9.9 for two). While the bound is
+   wider than asked, time more scanlines where the spread is (Neyman allocation) and
+   estimate again; a stratum timed whole contributes no error.
+
+The bound is statistical: it covers which scanlines were picked, not the warming (a timed
+scanline meets the state its upper neighbour left, not exactly that of every scanline
+before it). `check` times every scanline in order as well and gives the error measured
+against that, so both can be seen; tests/render/test_accuracy.py and
+tools/bench_accuracy.py check that the stated bound holds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import TextIO
+
+import numpy as np
+
+from pentsim.kernels.harness import KernelMachine
+from pentsim.kernels.scene import Scene, Span
+from pentsim.masm import Program
+from pentsim.masm.errors import PentsimError
+from pentsim.render import sampling
+from pentsim.render.sampling import MODEL, TimedKernelMachine, traced_twin
+from pentsim.timing import Options, make_model
+
+CONFIDENCE = "99%"
+# Student's t, two-sided 99% (0.995 quantile), by degrees of freedom (any statistics
+# table); a df between two entries takes the smaller one's, which is wider
+T_995 = ((1, 63.657), (2, 9.925), (3, 5.841), (4, 4.604), (5, 4.032), (6, 3.707),
+         (7, 3.499), (8, 3.355), (9, 3.250), (10, 3.169), (12, 3.055), (15, 2.947),
+         (20, 2.845), (25, 2.787), (30, 2.750), (40, 2.704), (60, 2.660), (120, 2.617))
+Z = 2.576  # the normal quantile, for df beyond the table
+MAX_STRATA = 8
+PILOT = 2  # scanlines per stratum timed first
+MAX_ROUNDS = 6
+
+
+class CountingKernelMachine(KernelMachine):
+    """A KernelMachine that counts the instructions of each scanline's pass calls."""
+
+    def __init__(self, fmt: str = "565", program: Program | None = None):
+        super().__init__(fmt, program)
+        self.row_instructions: dict[int, int] = {}
+
+    def pass_span(self, scene: Scene, span: Span, screen: int, zbuf: int = 0) -> None:
+        before = self.steps
+        super().pass_span(scene, span, screen, zbuf)
+        self.row_instructions[span.y] = self.row_instructions.get(span.y, 0) + \
+            self.steps - before
+
+
+class RowTimer(KernelMachine):
+    """Times single scanlines of a scene on one full model, which persists from row to
+    row (caches, BTB, memo): `time(y)` runs scanline y's pass calls with a Trace."""
+
+    def __init__(self, scene: Scene, program: Program | None = None,
+                 options: Options | None = None):
+        super().__init__(scene.fmt, program)
+        self.machine = traced_twin(self.machine)
+        self.scene = scene
+        self.model = make_model(MODEL, self.machine.program, options)
+        self.pixels = scene.background() if scene.zbuffer else np.zeros(
+            (scene.height, scene.width), dtype=np.uint16)
+        self.zbuf = scene.initial_zbuf() if scene.zbuffer else None
+        self._row: list[int] | None = None  # [clocks, instructions] of the row timing
+        self.last = -2  # the row timed last
+
+    def pass_span(self, scene: Scene, span: Span, screen: int, zbuf: int = 0) -> None:
+        self._in_pass = True
+        try:
+            super().pass_span(scene, span, screen, zbuf)
+        finally:
+            self._in_pass = False
+
+    def call(self, entry: str, args: Sequence[int]) -> None:
+        if self._row is None or not getattr(self, "_in_pass", False):
+            super().call(entry, args)
+            return
+        result = self.machine.call(entry, [int(a) & 0xFFFFFFFF for a in args])
+        self.steps += result.steps
+        self._row[0] += self.model.run(result.trace).clocks  # type: ignore[attr-defined]
+        self._row[1] += result.steps
+
+    def time(self, y: int) -> tuple[int, int]:
+        """(clocks, instructions) of scanline y's pass calls, timed after scanline y - 1
+        (unless that was the row timed last, or y is 0)."""
+        if y > 0 and self.last != y - 1:
+            self._run(y - 1)
+        return self._run(y)
+
+    def _run(self, y: int) -> tuple[int, int]:
+        self._row = [0, 0]
+        try:
+            self._render_row(self.scene, y, self.pixels.copy(),
+                             None if self.zbuf is None else self.zbuf.copy(), None)
+            clocks, instructions = self._row
+        finally:
+            self._row = None
+        self.last = y
+        return clocks, instructions
+
+
+@dataclass
+class Stratum:
+    rows: list[int]  # scanlines, top to bottom
+    instructions: int  # of all its rows
+    timed: dict[int, int] = field(default_factory=dict)  # row -> clocks
+
+    def ratio(self, counts: dict[int, int]) -> Fraction:
+        return Fraction(sum(self.timed.values()), sum(counts[y] for y in self.timed))
+
+    def variance(self, counts: dict[int, int]) -> float:
+        """Variance of this stratum's estimated total (stratified ratio estimator)."""
+        n, big_n = len(self.timed), len(self.rows)
+        if n >= big_n:
+            return 0.0
+        if n < 2:
+            return math.inf
+        r = float(self.ratio(counts))
+        s2 = sum((c - r * counts[y]) ** 2 for y, c in self.timed.items()) / (n - 1)
+        return big_n * big_n * (1 - n / big_n) * s2 / n
+
+    def spread(self, counts: dict[int, int]) -> float:
+        """The residual standard deviation per row (Neyman allocation's weight)."""
+        n = len(self.timed)
+        if n < 2:
+            return math.inf
+        r = float(self.ratio(counts))
+        return math.sqrt(sum((c - r * counts[y]) ** 2 for y, c in self.timed.items())
+                         / (n - 1))
+
+
+@dataclass
+class AccuracyEstimate:
+    """The clocks of a render estimated to an asked error, and what it took."""
+
+    target: float  # the asked relative error
+    rows: int
+    pixels: int
+    instructions: int
+    clocks: int
+    bound: float  # clocks: the estimate is within +-bound with CONFIDENCE
+    strata: list[Stratum]
+    first: int  # clocks of scanline 0
+    rounds: int
+    timed_rows: int  # scanlines whose clocks count
+    traced_rows: int  # scanlines run with a Trace (the timed ones and their neighbours)
+    timed_instructions: int
+    seconds: float  # wall time of the timing (traced runs and the model)
+    measured: int | None = None  # every scanline timed in order; None: not checked
+    check_seconds: float | None = None
+
+    @property
+    def relative_bound(self) -> float:
+        return self.bound / self.clocks if self.clocks else 0.0
+
+    @property
+    def error(self) -> float | None:
+        if self.measured is None:
+            return None
+        return (self.clocks - self.measured) / self.measured if self.measured else 0.0
+
+    @property
+    def clocks_per_pixel(self) -> float:
+        return self.clocks / self.pixels if self.pixels else 0.0
+
+
+def strata_of(counts: dict[int, int], rows: int) -> list[Stratum]:
+    """The scanlines after the first in up to MAX_STRATA groups of near-equal size by
+    their instruction count (each group's rows keep their order down the image)."""
+    rest = sorted(range(1, rows), key=lambda y: (counts[y], y))
+    if not rest:
+        return []
+    n = min(MAX_STRATA, max(1, len(rest) // (2 * PILOT)))
+    groups = [sorted(part) for part in np.array_split(np.array(rest), n) if len(part)]
+    return [Stratum([int(y) for y in g], sum(counts[int(y)] for y in g)) for g in groups]
+
+
+def _spread_pick(candidates: list[int], k: int) -> list[int]:
+    """k of `candidates` (in order) spread evenly among them."""
+    if k >= len(candidates):
+        return list(candidates)
+    return [candidates[int((i + 0.5) * len(candidates) / k)] for i in range(k)]
+
+
+def t_quantile(df: int) -> float:
+    """Student's t, 0.995 quantile, for `df` degrees of freedom (conservative between
+    the table's entries)."""
+    if df < 1:
+        return math.inf
+    value = Z
+    for d, t in T_995:
+        if d <= df:
+            value = t
+    return value if df <= T_995[-1][0] else Z
+
+
+def estimate(strata: Sequence[Stratum], counts: dict[int, int],
+             first: int) -> tuple[int, float]:
+    """(the estimated clocks, the bound on its error in clocks at CONFIDENCE): the
+    standard error times t for the degrees of freedom of the strata not timed whole."""
+    total = Fraction(first)
+    variance, df = 0.0, 0
+    for s in strata:
+        total += s.ratio(counts) * s.instructions if s.timed else 0
+        variance += s.variance(counts)
+        if len(s.timed) < len(s.rows):
+            df += len(s.timed) - 1
+    if variance == 0:
+        return round(total), 0.0
+    return round(total), t_quantile(df) * math.sqrt(variance) \
+        if math.isfinite(variance) else math.inf
+
+
+def time_to_error(scene: Scene, target: float, counts: dict[int, int],
+                  program: Program | None = None, options: Options | None = None,
+                  progress: Callable[[int, int], None] | None = None) -> AccuracyEstimate:
+    """Time scanlines of `scene` until the estimate of its clocks is within `target`
+    (relative) at CONFIDENCE, or every scanline is timed. `counts` are the scanlines'
+    pass instructions (from CountingKernelMachine)."""
+    if not 0 < target < 1:
+        raise PentsimError(f"--error {100 * target:g}%: a relative error between 0% and 100%")
+    start = time.perf_counter()
+    timer = RowTimer(scene, program, options)
+    first, _ = timer.time(0)
+    strata = strata_of(counts, scene.height)
+    want = {id(s): min(len(s.rows), PILOT) for s in strata}
+    rounds = 0
+    while True:
+        rounds += 1
+        todo = sorted(y for s in strata for y in _spread_pick(
+            [r for r in s.rows if r not in s.timed], want[id(s)] - len(s.timed)))
+        where = {y: s for s in strata for y in s.rows}
+        for y in todo:
+            where[y].timed[y] = timer.time(y)[0]
+            if progress is not None:
+                progress(sum(len(s.timed) for s in strata) + 1, scene.height)
+        clocks, bound = estimate(strata, counts, first)
+        if bound <= target * clocks or rounds >= MAX_ROUNDS or \
+                all(len(s.timed) == len(s.rows) for s in strata):
+            break
+        want = _allocate(strata, counts, target * clocks)
+    timed = [y for s in strata for y in s.timed] + [0]
+    return AccuracyEstimate(
+        target=target, rows=scene.height, pixels=scene.width * scene.height,
+        instructions=sum(counts.values()), clocks=clocks, bound=bound, strata=list(strata),
+        first=first, rounds=rounds, timed_rows=len(timed),
+        traced_rows=len(set(timed) | {y - 1 for y in timed if y > 0}),
+        timed_instructions=sum(counts[y] for y in timed),
+        seconds=time.perf_counter() - start)
+
+
+def _allocate(strata: Sequence[Stratum], counts: dict[int, int], bound: float) -> dict:
+    """Rows per stratum for a bound of `bound` clocks: Neyman allocation of the sample
+    size that the strata's spreads call for, never fewer than timed, at most all rows."""
+    spreads = [s.spread(counts) for s in strata]
+    if any(math.isinf(x) for x in spreads):  # a stratum of one timed row: double them
+        return {id(s): min(len(s.rows), max(2 * len(s.timed), PILOT)) for s in strata}
+    weights = [len(s.rows) * x for s, x in zip(strata, spreads)]
+    limit = (bound / t_quantile(sum(len(s.timed) - 1 for s in strata))) ** 2
+    total = sum(weights) ** 2 / (limit + sum(len(s.rows) * x * x
+                                             for s, x in zip(strata, spreads)))
+    out = {}
+    for s, w in zip(strata, weights):
+        share = math.ceil(total * w / sum(weights)) if sum(weights) else len(s.timed)
+        out[id(s)] = min(len(s.rows), max(len(s.timed) + (1 if w else 0), share))
+    return out
+
+
+def check(scene: Scene, result: AccuracyEstimate, program: Program | None = None,
+          options: Options | None = None) -> None:
+    """Time every scanline in order (one model, as `--sample 1`) and record the measured
+    clocks and the time it took in `result`."""
+    start = time.perf_counter()
+    full = TimedKernelMachine(scene.fmt, program, (1,), options=options)
+    full.render(scene)
+    result.measured = sum(r.clocks[1] for r in full.rows)
+    result.check_seconds = time.perf_counter() - start
+
+
+def parse_error(text: str | None) -> float | None:
+    """--error: '1%' or '0.01' (relative) -> 0.01."""
+    if text is None:
+        return None
+    raw = text.strip()
+    try:
+        value = float(raw[:-1]) / 100 if raw.endswith("%") else float(raw)
+    except ValueError:
+        value = -1.0
+    if not 0 < value < 1:
+        raise PentsimError(f"--error {text!r}: a relative error such as 1% or 0.01, "
+                           "above 0 and below 100%")
+    return value
+
+
+def report_text(result: AccuracyEstimate) -> str:
+    """What `pentsim render --report --error E` prints after the render."""
+    strata = len(result.strata)
+    lines = [f"clocks: P55C {MODEL} model; the first scanline starts from cold caches and an "
+             "empty BTB",
+             f"  chosen for ±{100 * result.target:g}% ({CONFIDENCE} confidence): "
+             f"{result.timed_rows} of {result.rows} scanlines timed "
+             f"({result.timed_instructions:,} of {result.instructions:,} instructions), in "
+             f"{strata} strat{'um' if strata == 1 else 'a'} by instructions per scanline, "
+             f"{result.rounds} round{'s' if result.rounds > 1 else ''}; each timed after "
+             "its upper neighbour",
+             f"  estimate: {result.clocks:,} clocks = {result.clocks_per_pixel:.2f} per pixel "
+             f"({result.pixels:,} pixels), error bound ±{100 * result.relative_bound:.3f}% "
+             f"(±{result.bound:,.0f} clocks, {CONFIDENCE} confidence)"]
+    if result.relative_bound > result.target:
+        lines.append(f"  warning: the bound is wider than asked after {result.rounds} "
+                     "rounds")
+    lines.append(f"  time: timing {result.seconds:.1f} s ({result.traced_rows} scanlines "
+                 "run with a Trace)")
+    if result.measured is None:
+        lines.append("  error: not measured; --check-sample times every scanline too and "
+                     "prints it")
+    else:
+        held = abs(result.clocks - result.measured) <= result.bound
+        lines.append(f"  measured: {result.measured:,} clocks (every scanline timed in "
+                     f"{result.check_seconds:.1f} s); error of the estimate "
+                     f"{100 * result.error:+.3f}% ({result.clocks - result.measured:+,} "
+                     f"clocks), {'within' if held else 'OUTSIDE'} the bound")
+    return "\n".join(lines)
+
+
+# ---- the command-line surface (`pentsim render ... --report --error E`) -------------------
+class ErrorTargetMachine(CountingKernelMachine):
+    """The machine `pentsim render --error E` draws with: no Trace while drawing; the
+    timing to E follows the render (`report_render`)."""
+
+    def __init__(self, scene: Scene, target: float, check: bool, options: Options,
+                 program: Program | None = None):
+        super().__init__(scene.fmt, program)
+        self.scene, self.target, self.check, self.options = scene, target, check, options
+        self.program = program
+
+
+def report_machine(args: argparse.Namespace, scene: Scene, program: Program | None = None):
+    """The machine `pentsim render` should draw with: an ErrorTargetMachine for --error,
+    else what `sampling.report_machine` says (a TimedKernelMachine or None)."""
+    target = parse_error(getattr(args, "error", None))
+    if target is None:
+        return sampling.report_machine(args, scene, program)
+    if getattr(args, "sample", None) is not None:
+        raise PentsimError("--sample K and --error E both choose the scanlines to time: "
+                           "give one")
+    check = bool(getattr(args, "check_sample", False)) or \
+        scene.width * scene.height <= sampling.AUTO_CHECK_PIXELS
+    return ErrorTargetMachine(scene, target, check, sampling.options(args), program)
+
+
+def report_render(machine, out: TextIO | None = None) -> None:
+    """Print the report of a render drawn with the machine `report_machine` returned; for
+    --error, first time the scanlines the asked error needs (and every one, to check)."""
+    if not isinstance(machine, ErrorTargetMachine):
+        sampling.report_render(machine, out)
+        return
+    scene = machine.scene
+    result = time_to_error(scene, machine.target, machine.row_instructions, machine.program,
+                           machine.options)
+    if machine.check:
+        check(scene, result, machine.program, machine.options)
+    print(report_text(result), file=out or sys.stdout)
+
+
+__all__ = ["AccuracyEstimate", "CountingKernelMachine", "ErrorTargetMachine", "RowTimer",
+           "check", "estimate", "parse_error", "report_machine", "report_render",
+           "report_text", "strata_of", "time_to_error"]
