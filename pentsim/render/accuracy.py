@@ -21,11 +21,15 @@ far off the total may be.
    finite-population correction, times Student's t at 99% confidence for the degrees of
    freedom the strata's samples give (2.576 for many, 9.9 for two). While the bound is
    wider than asked, time more scanlines where the spread is (Neyman allocation) and
-   estimate again; a stratum timed whole contributes no error.
+   estimate again; a stratum timed whole contributes no error. When the error asked
+   needs every scanline, they are all timed in order instead: the measurement itself.
 
 The bound is statistical: it covers which scanlines were picked, not the warming (a timed
 scanline meets the state its upper neighbour left, not exactly that of every scanline
-before it). `check` times every scanline in order as well and gives the error measured
+before it: in the first scanlines of an in-order timing, lines and branches seen there
+for the first time still miss, which a sample timed later may find already warmed by
+scanlines below; that is a few dozen misses, visible in a tiny frame, lost in a large
+one). `check` times every scanline in order as well and gives the error measured
 against that, so both can be seen; tests/render/test_accuracy.py and
 tools/bench_accuracy.py check that the stated bound holds.
 """
@@ -268,6 +272,19 @@ def time_to_error(scene: Scene, target: float, counts: dict[int, int],
                 all(len(s.timed) == len(s.rows) for s in strata):
             break
         want = _allocate(strata, counts, target * clocks)
+        if all(want[id(s)] >= len(s.rows) for s in strata):
+            # the error asked needs every scanline: time them all in order, as `check`
+            # does, for the measurement itself rather than a sum of rows timed out of order
+            timer = RowTimer(scene, program, options)
+            first = timer.time(0)[0]
+            for s in strata:
+                s.timed.clear()
+            where = {y: s for s in strata for y in s.rows}
+            for y in range(1, scene.height):
+                where[y].timed[y] = timer.time(y)[0]
+            clocks, bound = estimate(strata, counts, first)
+            rounds += 1
+            break
     timed = [y for s in strata for y in s.timed] + [0]
     return AccuracyEstimate(
         target=target, rows=scene.height, pixels=scene.width * scene.height,
