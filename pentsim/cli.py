@@ -164,7 +164,7 @@ def _report(args: argparse.Namespace) -> int:
         raise PentsimError("pentsim report needs a FILE (or --list-rules)")
     program = assemble(args.file)
     regs, memory, call_args = _inputs(args)
-    options = Options(cpu=args.cpu, disabled=frozenset(args.no))
+    options = Options(cpu=args.cpu, disabled=frozenset(args.no), memo=not args.no_memo)
     timeline, result = time_call(program, args.entry, args.model, options, args.warm, regs,
                                  memory, call_args, args.max_steps)
     for warning in result.warnings:
@@ -259,6 +259,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "count (one clock per instruction)")
     c.add_argument("--no", action="append", default=[], metavar="RULE",
                    help="switch a rule off (ablation); repeatable; see --list-rules")
+    c.add_argument("--no-memo", action="store_true", help="time every step of the full "
+                   "model, without replaying blocks (the same report, slower: to compare)")
     c.add_argument("--timeline", action="store_true", help="also print the U/V timeline")
     c.add_argument("--timeline-limit", type=int, default=200, metavar="N",
                    help="issue slots the timeline shows (default 200)")

@@ -46,6 +46,7 @@ from pentsim.masm.program import Program
 from pentsim.timing import RULES, Options, make_model
 
 ALL = "(all)"
+ERRORS = (1.0, 0.3, 0.1, 0.03)  # the --error points (%) of the chart
 FUNCTIONAL = "functional"
 FUNCTIONAL_ERROR = 100.0  # where the functional run is drawn: it computes no clocks
 CSV_COLUMNS = ("config", "model", "disabled", "workload", "instructions", "clocks",
@@ -117,17 +118,19 @@ def texture_workloads() -> list[Workload]:
 
 @dataclass(frozen=True)
 class Config:
-    """A simulator configuration: a timing model (None: the functional run alone) and the
-    rules switched off."""
+    """A simulator configuration: a timing model (None: the functional run alone), the
+    rules switched off, and whether the full model is memoized (`pentsim.timing.memo`:
+    the same clocks, faster)."""
 
     name: str
     model: str | None
     disabled: frozenset[str] = frozenset()
+    memo: bool = False
 
 
 def configurations(rules: Sequence[str] = tuple(RULES)) -> list[Config]:
     return ([Config(FUNCTIONAL, None), Config("count", "count"), Config("pairing", "pairing"),
-             Config("full", "full")] +
+             Config("full", "full"), Config("full memo", "full", memo=True)] +
             [Config(f"full --no {r}", "full", frozenset({r})) for r in rules])
 
 
@@ -197,7 +200,7 @@ def _round(workloads: Sequence[Workload], configs: Sequence[Config], best: _Best
         for c in configs:
             if c.model is None:
                 continue
-            model = make_model(c.model, w.program, Options(disabled=c.disabled))
+            model = make_model(c.model, w.program, Options(disabled=c.disabled, memo=c.memo))
             seconds, timeline = _timed(model.run, result.trace)
             best.keep((w.name, c.name), seconds)
             best.clocks[(w.name, c.name)] = timeline.clocks
@@ -307,7 +310,8 @@ def write_csv(rows: Sequence[Measurement], path: Path) -> None:
 
 
 def draw(rows: Sequence[Measurement], path: Path,
-         extra: Sequence[Measurement] = (), extra_label: str = "") -> None:
+         extra: Sequence[Measurement] = (), extra_label: str = "",
+         more: Sequence[tuple[Sequence[Measurement], str]] = ()) -> None:
     """The chart: one point per configuration (its ALL row), the Pareto front joined; beside
     it, the error each rule's ablation causes (the purple points, labelled). `extra` is for
     further points, such as `sample_points`."""
@@ -322,6 +326,9 @@ def draw(rows: Sequence[Measurement], path: Path,
     if extra:
         ax.plot([r.us_per_instr for r in extra], [r.plotted_error for r in extra], "o-",
                 label=extra_label or "sampled")
+    for points, label in more:  # further series, each joined
+        ax.plot([r.us_per_instr for r in points], [r.plotted_error for r in points], "s-",
+                label=label)
     names = {r.workload for r in rows} - {ALL}
     instructions = totals[0].instructions if totals else 0
     ax.set(xscale="log", xlabel="wall-clock time per simulated instruction (µs; timed "
@@ -352,7 +359,8 @@ _STYLES = {FUNCTIONAL: ("D", "#7f7f7f", f"functional run only (no clocks: error 
                                         f"at {FUNCTIONAL_ERROR:.0f}%)"),
            "count": ("s", "#1f77b4", "count model (1 clock per instruction)"),
            "pairing": ("^", "#2ca02c", "pairing model (pairing rules only)"),
-           "full": ("*", "#d62728", "full P55C model (the reference: 0%)")}
+           "full": ("*", "#d62728", "full P55C model (the reference: 0%)"),
+           "full memo": ("P", "#ff7f0e", "full model, memoized (the same clocks)")}
 _ABLATION = "#9467bd"
 
 
@@ -399,17 +407,22 @@ def chart_simulator(out: Path, workloads: Sequence[Workload] | None = None,
     rows = measure(workloads if workloads is not None else
                    article_workloads() + texture_workloads(), configs, repeat)
     extra: list[Measurement] = []
+    chosen: list[Measurement] = []
     if samples:
         from pentsim.kernels.scene import Scene
-        from pentsim.render import sampling  # sampling imports this module
+        from pentsim.render import accuracy, sampling  # sampling imports this module
 
-        extra = sampling.chart_points(sampling.sample_sweep(Scene("marble", 64, 64),
-                                                            (1, 2, 4, 8, 16)), "marble 64x64")
+        scene = Scene("marble", 64, 64)
+        extra = sampling.chart_points(sampling.sample_sweep(scene, (1, 2, 4, 8, 16)),
+                                      "marble 64x64")
+        chosen = accuracy.chart_points(scene, ERRORS, "marble 64x64")
     csv_path, png_path = out / "simulator_chart.csv", out / "simulator_chart.png"
     try:
-        write_csv(rows + extra, csv_path)
+        write_csv(rows + extra + chosen, csv_path)
         draw(rows, png_path, extra=extra,
-             extra_label="full, 1 in K scanlines timed (marble 64x64, K = 1-16)")
+             extra_label="full, 1 in K scanlines timed (marble 64x64, K = 1-16)",
+             more=[(chosen, "full, --error E: scanlines chosen for E (marble 64x64, E = "
+                            + ", ".join(f"{e:g}%" for e in ERRORS) + ")")] if chosen else ())
     except OSError as e:
         raise PentsimError(f"cannot write in {out}: {e.strerror}") from None
     return png_path, csv_path

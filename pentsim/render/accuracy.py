@@ -369,6 +369,31 @@ def report_text(result: AccuracyEstimate) -> str:
     return "\n".join(lines)
 
 
+# ---- the simulator chart's points -----------------------------------------------------------
+def chart_points(scene: Scene, errors: Sequence[float], workload: str) -> list:
+    """For each asked error E (%), the --error way's cost and its measured error, as
+    simulator-chart points: x = wall time per instruction of drawing the image without a
+    Trace plus timing the chosen scanlines, y = |estimate - every scanline timed| / that,
+    in %. One image, a fresh model per E, and one timing of every scanline in order."""
+    from pentsim.charts.simulator import Config, Measurement
+
+    start = time.perf_counter()
+    counter = CountingKernelMachine(scene.fmt)
+    counter.render(scene)
+    image_s = time.perf_counter() - start
+    results = [time_to_error(scene, e / 100, counter.row_instructions) for e in errors]
+    check(scene, results[0])
+    out = []
+    for e, r in zip(errors, results):
+        measured = results[0].measured or 0
+        m = Measurement(Config(f"full, --error {e:g}%", MODEL, memo=True), workload,
+                        r.instructions, measured, clocks=r.clocks)
+        m.trace_s, m.model_s = image_s, r.seconds  # the image; the chosen scanlines
+        m.error_pct = 100.0 * abs(r.clocks - measured) / measured if measured else 0.0
+        out.append(m)
+    return out
+
+
 # ---- the command-line surface (`pentsim render ... --report --error E`) -------------------
 class ErrorTargetMachine(CountingKernelMachine):
     """The machine `pentsim render --error E` draws with: no Trace while drawing; the
@@ -410,5 +435,5 @@ def report_render(machine, out: TextIO | None = None) -> None:
 
 
 __all__ = ["AccuracyEstimate", "CountingKernelMachine", "ErrorTargetMachine", "RowTimer",
-           "check", "estimate", "parse_error", "report_machine", "report_render",
+           "chart_points", "check", "estimate", "parse_error", "report_machine", "report_render",
            "report_text", "strata_of", "time_to_error"]

@@ -39,7 +39,8 @@ def test_csv_has_one_row_per_config_and_workload(chart):
     _, _, rows = chart
     header, body = rows[0], [dict(zip(rows[0], r)) for r in rows[1:]]
     assert header == COLUMNS
-    configs = ["functional", "count", "pairing", "full"] + [f"full --no {r}" for r in RULES]
+    configs = ["functional", "count", "pairing", "full", "full memo"] + \
+        [f"full --no {r}" for r in RULES]
     for workload in ("zbuf_part1", "(all)"):
         assert [r["config"] for r in body if r["workload"] == workload] == configs
     assert len(body) == 2 * len(configs)
@@ -53,6 +54,7 @@ def test_csv_values_are_consistent(chart):
     assert functional["error_pct"] == "n/a" and functional["clocks"] == ""
     assert functional["model"] == "" and float(functional["run_s"]) > 0
     assert by[("full", "(all)")]["error_pct"] == "0"
+    assert by[("full memo", "(all)")]["error_pct"] == "0"  # memoized: the same clocks
     for r in body:
         assert int(r["instructions"]) == int(by[("full", r["workload"])]["instructions"]) > 0
         if r["config"] != "functional":

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
+from pathlib import Path
 
 import pytest
 
@@ -95,6 +96,13 @@ def test_a_bad_error_is_a_user_error(text):
         accuracy.parse_error(text)
 
 
+def test_chart_points_one_per_error():
+    points = accuracy.chart_points(Scene("marble", 16, 12), (5.0, 1e-7), "marble 16x12")
+    assert [p.config.name for p in points] == ["full, --error 5%", "full, --error 1e-07%"]
+    assert points[1].error_pct == 0  # that error needs every scanline: timed in order
+    assert all(p.seconds > 0 and p.instructions == points[0].instructions for p in points)
+
+
 # ---- the command ----------------------------------------------------------------------------
 def test_pentsim_render_error_prints_the_estimate_its_bound_and_its_check(tmp_path, capsys):
     out = tmp_path / "m.png"
@@ -104,6 +112,15 @@ def test_pentsim_render_error_prints_the_estimate_its_bound_and_its_check(tmp_pa
     assert "chosen for ±2% (99% confidence)" in text
     assert "error bound ±" in text and "within the bound" in text
     assert "time: timing" in text
+
+
+def test_report_no_memo_prints_the_same_report(capsys):
+    path = str(Path(__file__).resolve().parents[2] / "asm/article/zbuf_part2.asm")
+    outputs = []
+    for extra in ([], ["--no-memo"]):
+        assert main(["report", path, "--warm", "--json", *extra]) == 0
+        outputs.append(capsys.readouterr().out)
+    assert outputs[0] == outputs[1]
 
 
 def test_sample_and_error_together_are_a_user_error(tmp_path, capsys):
