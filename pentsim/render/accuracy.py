@@ -10,7 +10,8 @@ far off the total may be.
    instructions their pass calls run, which follow the span lengths (a Z-buffer's visible
    run, a perspective scanline's cuts) and the texture's work per pixel. Scanlines of one
    stratum run nearly the same code, so their clocks per instruction are close.
-3. Time a few scanlines of each stratum (spread evenly down the image), each right after
+3. Time a few scanlines of each stratum (16 in all, at least 2 a stratum, spread evenly
+   down the image), each right after
    its upper neighbour, which the model also times (its clocks discarded) so that the data
    cache, code cache and BTB the scanline meets hold what the row above left in them, as
    when every scanline is timed in order. The first scanline is always timed, from cold
@@ -63,8 +64,10 @@ T_995 = ((1, 63.657), (2, 9.925), (3, 5.841), (4, 4.604), (5, 4.032), (6, 3.707)
          (20, 2.845), (25, 2.787), (30, 2.750), (40, 2.704), (60, 2.660), (120, 2.617))
 Z = 2.576  # the normal quantile, for df beyond the table
 MAX_STRATA = 8
-PILOT = 2  # scanlines per stratum timed first
+PILOT = 2  # scanlines per stratum timed first, at least
+PILOT_ROWS = 16  # scanlines timed first in all, shared by the strata's sizes
 MAX_ROUNDS = 6
+WARMUP = 1  # scanlines above a timed one that the model times first (clocks discarded)
 
 
 class CountingKernelMachine(KernelMachine):
@@ -114,10 +117,11 @@ class RowTimer(KernelMachine):
         self._row[1] += result.steps
 
     def time(self, y: int) -> tuple[int, int]:
-        """(clocks, instructions) of scanline y's pass calls, timed after scanline y - 1
-        (unless that was the row timed last, or y is 0)."""
-        if y > 0 and self.last != y - 1:
-            self._run(y - 1)
+        """(clocks, instructions) of scanline y's pass calls, timed after the WARMUP
+        scanlines above it (those not timed just before)."""
+        for above in range(max(0, y - WARMUP), y):
+            if above > self.last or self.last >= y:
+                self._run(above)
         return self._run(y)
 
     def _run(self, y: int) -> tuple[int, int]:
@@ -198,14 +202,20 @@ class AccuracyEstimate:
 
 
 def strata_of(counts: dict[int, int], rows: int) -> list[Stratum]:
-    """The scanlines after the first in up to MAX_STRATA groups of near-equal size by
-    their instruction count (each group's rows keep their order down the image)."""
+    """The scanlines after the first in up to MAX_STRATA groups by their instruction
+    count: cut near the count's quantiles, each cut moved to the nearest place where the
+    count changes, so that scanlines of one count share a stratum (each group's rows keep
+    their order down the image)."""
     rest = sorted(range(1, rows), key=lambda y: (counts[y], y))
     if not rest:
         return []
     n = min(MAX_STRATA, max(1, len(rest) // (2 * PILOT)))
-    groups = [sorted(part) for part in np.array_split(np.array(rest), n) if len(part)]
-    return [Stratum([int(y) for y in g], sum(counts[int(y)] for y in g)) for g in groups]
+    changes = [i for i in range(1, len(rest)) if counts[rest[i]] != counts[rest[i - 1]]]
+    cuts = sorted({min(changes, key=lambda c: abs(c - q)) for q in
+                   (round(j * len(rest) / n) for j in range(1, n))} if changes else set())
+    bounds = [0, *cuts, len(rest)]
+    groups = [sorted(rest[a:b]) for a, b in zip(bounds, bounds[1:]) if b > a]
+    return [Stratum(g, sum(counts[y] for y in g)) for g in groups]
 
 
 def _spread_pick(candidates: list[int], k: int) -> list[int]:
@@ -256,7 +266,9 @@ def time_to_error(scene: Scene, target: float, counts: dict[int, int],
     timer = RowTimer(scene, program, options)
     first, _ = timer.time(0)
     strata = strata_of(counts, scene.height)
-    want = {id(s): min(len(s.rows), PILOT) for s in strata}
+    rest = sum(len(s.rows) for s in strata)
+    want = {id(s): min(len(s.rows), max(PILOT, round(PILOT_ROWS * len(s.rows) / rest)))
+            for s in strata}
     rounds = 0
     while True:
         rounds += 1

@@ -66,6 +66,30 @@ def test_stratified_ratio_estimate_and_bound():
     assert bound == pytest.approx(63.657 * math.sqrt(32))
 
 
+def test_strata_beat_a_stride_that_aliases_with_the_scanlines_kinds():
+    # A Z-buffered frame in miniature: scanlines of two kinds, a long visible span (1000
+    # instructions at 1.2 clocks each) and a short one (200 at 3.0: the pass's fixed
+    # cost dominates), the short kind every 4th scanline. Every scanline's clocks are
+    # known, so the estimators' errors are exact. Total: 16 x 600 + 48 x 1200 = 67,200.
+    # Rows 1-63 run 15 x 200 + 48 x 1000 = 51,000 instructions. A stride of 4 sees one
+    # kind only, whose clocks per instruction then stand for both: from offsets 1-3,
+    # 600 + 1.2 x 51,000 = 61,800 (-8%); from offset 4, 600 + 3 x 51,000 = 153,600
+    # (+129%). Strata by instructions hold one kind each, so two timed scanlines per
+    # stratum give the total exactly.
+    counts = {y: 200 if y % 4 == 0 else 1000 for y in range(64)}
+    clocks = {y: 600 if y % 4 == 0 else 1200 for y in range(64)}
+    total = sum(clocks.values())
+    assert total == 67_200
+    for offset, want in ((1, 61_800), (2, 61_800), (3, 61_800), (4, 153_600)):
+        rows = list(range(offset, 64, 4))
+        rate = Fraction(sum(clocks[y] for y in rows), sum(counts[y] for y in rows))
+        assert clocks[0] + rate * sum(counts[y] for y in range(1, 64)) == want
+    strata = accuracy.strata_of(counts, 64)
+    for s in strata:
+        s.timed = {y: clocks[y] for y in s.rows[:2]}
+    assert accuracy.estimate(strata, counts, clocks[0]) == (total, 0.0)
+
+
 def test_students_t_from_the_table():
     assert accuracy.t_quantile(1) == 63.657
     assert accuracy.t_quantile(10) == 3.169
