@@ -7,9 +7,12 @@ far off the total may be.
 1. Draw the image without a Trace (the fast path; the row's pass instructions are counted
    as it goes: `CountingKernelMachine`).
 2. Group the scanlines after the first into strata by what makes their cost differ: the
-   instructions their pass calls run, which follow the span lengths (a Z-buffer's visible
-   run, a perspective scanline's cuts) and the texture's work per pixel. Scanlines of one
-   stratum run nearly the same code, so their clocks per instruction are close.
+   instructions their pass calls run, which follow the span lengths (a perspective
+   scanline's cuts, a Z-buffer's visible run where the pass skips work) and the texture's
+   work per pixel; then, while there is room, by position down the image (neighbouring
+   scanlines cross the same texture features, and the first few still warm the caches).
+   Scanlines of one stratum run nearly the same code, so their clocks per instruction are
+   close.
 3. Time a few scanlines of each stratum (16 in all, at least 2 a stratum, spread evenly
    down the image), each right after
    its upper neighbour, which the model also times (its clocks discarded) so that the data
@@ -215,6 +218,16 @@ def strata_of(counts: dict[int, int], rows: int) -> list[Stratum]:
                    (round(j * len(rest) / n) for j in range(1, n))} if changes else set())
     bounds = [0, *cuts, len(rest)]
     groups = [sorted(rest[a:b]) for a, b in zip(bounds, bounds[1:]) if b > a]
+    # then by position: the largest group split into its upper and lower half while there
+    # is room (neighbouring scanlines cross the same texture features, and the first
+    # ones still warm the caches)
+    while len(groups) < MAX_STRATA:
+        largest = max(groups, key=len)
+        if len(largest) < 4 * PILOT:
+            break
+        groups.remove(largest)
+        groups += [largest[:len(largest) // 2], largest[len(largest) // 2:]]
+    groups.sort()
     return [Stratum(g, sum(counts[y] for y in g)) for g in groups]
 
 
