@@ -43,10 +43,12 @@ KNOWN = {
            "not a pairing rule (rules page, finding 9)",
     "PUSH": "PUSH imm32 + POP: the long-immediate effect of finding 9",
     "MOV r": "load + store of one location: r8 matches; r16/r32 cost a clock more than the "
-             "rules give, for a reason no source names",
-    "CMPS": "string instructions: the byte forms match in L; the T tests and the word/dword "
-            "forms cost more, as misaligned buffers would (the file does not say; finding 10)",
-    "LODS": "see CMPS", "SCAS": "see CMPS",
+             "rules give and their T tests more still, for a reason no source names (both "
+             "lines store to memory, whose path on the test machine is slow)",
+    "FSIN": "65-100 clocks by Agner, who gives no rule for which: the model takes 65 (16 for "
+            "a zero argument, measured); the measurements grow with the reduced argument (66 "
+            "below pi/16, 83-99 from pi/8 to 1.0, 74-80 at multiples of pi/2)",
+    "FCOS": "as FSIN (FCOS of zero: 18, measured)",
     "FDIV80": "41 clocks measured at 64-bit precision (39 for x/0.5); A00, GPBB, Norton and "
               "MAME all give 39; the model keeps 39 (finding 8)",
 }
@@ -177,6 +179,20 @@ TRUST = """## How far to trust a report
 """
 
 
+def _trig_note(lines: list[instlat.Line]) -> str:
+    """The share without FSIN/FCOS, whose clocks follow their argument by no known rule."""
+    trig = [x for x in lines if x.result is not None and x.measured.name.startswith(("FSIN",
+                                                                                     "FCOS"))]
+    if not trig:
+        return ""
+    rest = instlat.summarize([x for x in lines if x not in trig])
+    ok = sum(instlat.line_ok(x) for x in trig)
+    return (f"Of the {len(trig)} FSIN/FCOS lines, whose clocks follow the argument by no rule "
+            f"a source gives (finding 17 of the rules page), {ok} match; the other "
+            f"{rest.compared} lines match in {rest.both_within} cases "
+            f"({100 * rest.both_within / rest.compared:.1f} %). ")
+
+
 def page(lines: list[instlat.Line]) -> str:
     s = instlat.summarize(lines)
     head = [
@@ -203,7 +219,8 @@ def page(lines: list[instlat.Line]) -> str:
         "dependent chain for L, independent copies for T, two unroll counts differenced) and "
         f"compares. {s.compared} lines are compared; {s.both_within} "
         f"({100 * s.both_within / s.compared:.1f} %) match in both L and T within 0.1 clock "
-        "(or 5 % above 2 clocks). The full line-by-line output is "
+        "(or 5 % above 2 clocks). "
+        f"{_trig_note(lines)}The full line-by-line output is "
         "[p54c_comparison.txt](p54c_comparison.txt).",
         "",
         *comparison(lines),

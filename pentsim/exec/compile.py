@@ -1183,17 +1183,20 @@ class _Fpu:
     def put(self, j: int, value: int) -> None:
         self.st.set_physical((self.st.top + j) & 7, value)
 
-    def push(self, value: int) -> None:
+    def push(self, value: int) -> bool:
+        """Push `value`; False (and the indefinite pushed) when the stack overflows."""
         st = self.st
         top = (st.top - 1) & 7
-        if st.tags[top] != TAG_EMPTY:
+        ok = st.tags[top] == TAG_EMPTY
+        if ok:
+            st.sw &= ~_C1
+        else:
             st.sw |= _IE | _SF | _C1  # stack overflow: the masked response loads indefinite
             self._stack_warning("overflow")
             value = f80.INDEFINITE
-        else:
-            st.sw &= ~_C1
         st.top = top
         st.set_physical(top, value)
+        return ok
 
     def pop(self) -> None:
         st = self.st
@@ -1319,7 +1322,7 @@ def _build_fist(instr: Instr, row: Spec, ctx: Context) -> Op:
 
 def _build_fldcw(instr: Instr, row: Spec, ctx: Context) -> Op:
     st, nxt, get = ctx.state, _next(instr), reader(instr.operands[0], ctx)
-    loads = getattr(ctx.memory, "cw_loads", None)  # a traced run tells timing the new CW
+    loads = _cw_log(ctx)  # a traced run tells timing the new CW
 
     def fldcw() -> int:
         st.cw = (get() & 0x1F3F) | 0x0040  # reserved bits: 6 reads as 1, 15:13 and 7 as 0
@@ -1372,13 +1375,14 @@ def _build_fxch(instr: Instr, row: Spec, ctx: Context) -> Op:
 
 
 def _build_funary(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """ST(0) = fn(ST(0)); the status bits the op defines (C1, or C1 and C2) are replaced."""
     fpu, nxt, fn, st = _Fpu(instr, ctx), _next(instr), row.fn, ctx.state
-    with_cw = row.kind == "funary_cw"
+    with_cw, keep = row.kind == "funary_cw", ~row.extra.get("cc", _C1)
 
     def funary() -> int:
         fpu.check_mmx()
         value, flags = fn(fpu.get(0), st.cw) if with_cw else fn(fpu.get(0))
-        fpu.flags(flags)
+        st.sw = (st.sw & keep) | flags
         fpu.put(0, value)
         return nxt
     return funary
@@ -1396,14 +1400,21 @@ def _build_ftst(instr: Instr, row: Spec, ctx: Context) -> Op:
 
 
 def _build_fcom(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FCOM, FUCOM and FICOM in all forms (and popping): compare ST(0) with ST(i), an
+    m32/m64 real or (FICOM) an m16/m32 integer, which is exact and never a denormal."""
     fpu, nxt, st, pops = _Fpu(instr, ctx), _next(instr), ctx.state, row.extra["pops"]
     ops = instr.operands
-    get = _source_reader(ops[-1], fpu, ctx) if ops else (lambda: (fpu.get(1), False))
+    if row.kind == "ficom":
+        integer = _int_reader(ops[0], ctx)
+        get = lambda: (integer(), False)  # noqa: E731 - a closure, as the other readers
+    else:
+        get = _source_reader(ops[-1], fpu, ctx) if ops else (lambda: (fpu.get(1), False))
+    compare = row.fn
 
     def fcom() -> int:
         fpu.check_mmx()
         a, (b, denormal) = fpu.get(0), get()
-        cc, flags = f80.compare(a, b)
+        cc, flags = compare(a, b)
         if denormal:
             flags = f80.with_source_denormal(flags, a, b)
         st.sw = (st.sw & ~_CC) | cc | flags
@@ -1440,8 +1451,17 @@ def _build_farith(instr: Instr, row: Spec, ctx: Context) -> Op:
 
 
 def _build_fiarith(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FIADD … FIDIVR: ST(0) op= m16/m32 integer (reversed: ST(0) = integer op ST(0))."""
     fpu, nxt, st, fn = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
     get = _int_reader(instr.operands[0], ctx)
+    if row.extra["reverse"]:
+        def fiarith_reversed() -> int:
+            fpu.check_mmx()
+            value, flags = fn(get(), fpu.get(0), st.cw)
+            fpu.flags(flags)
+            fpu.put(0, value)
+            return nxt
+        return fiarith_reversed
 
     def fiarith() -> int:
         fpu.check_mmx()
@@ -1452,6 +1472,96 @@ def _build_fiarith(instr: Instr, row: Spec, ctx: Context) -> Op:
     return fiarith
 
 
+def _build_fxam(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FXAM: ST(0)'s class in C3 C2 C0 and its sign in C1; an empty register is 101."""
+    fpu, nxt, st, examine = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+
+    def fxam() -> int:
+        fpu.check_mmx()
+        p = st.top
+        if st.tags[p] == TAG_EMPTY:
+            cc = f80.C3 | f80.C0 | (_C1 if st.sexp[p] & 0x8000 else 0)
+        else:
+            cc = examine(st.physical(p))
+        st.sw = (st.sw & ~_CC) | cc
+        return nxt
+    return fxam
+
+
+def _build_fbinary(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FPREM, FPREM1, FSCALE: ST(0) = fn(ST(0), ST(1)); the status bits the op defines
+    (`cc`) are replaced, the exception flags ORed in."""
+    fpu, nxt, st, fn = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+    with_cw, keep = row.extra["cw"], ~row.extra["cc"]
+
+    def fbinary() -> int:
+        fpu.check_mmx()
+        a, b = fpu.get(0), fpu.get(1)
+        value, flags = fn(a, b, st.cw) if with_cw else fn(a, b)
+        st.sw = (st.sw & keep) | flags
+        fpu.put(0, value)
+        return nxt
+    return fbinary
+
+
+def _build_fbinary_pop(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FPATAN, FYL2X, FYL2XP1: ST(1) = fn(ST(0), ST(1)), then pop."""
+    fpu, nxt, st, fn = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+
+    def fbinary_pop() -> int:
+        fpu.check_mmx()
+        value, flags = fn(fpu.get(0), fpu.get(1), st.cw)
+        fpu.flags(flags)
+        fpu.put(1, value)
+        fpu.pop()
+        return nxt
+    return fbinary_pop
+
+
+def _build_fpush(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FXTRACT, FPTAN, FSINCOS: ST(0) = the first value, then the second is pushed (unless
+    it is None: FPTAN and FSINCOS out of range push nothing and set C2). C1 and C2 come
+    from the op, after the push, unless the push overflowed the stack."""
+    fpu, nxt, st, fn = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+    with_cw = row.extra["cw"]
+    keep = ~(_C1 | f80.C2)
+
+    def fpush() -> int:
+        fpu.check_mmx()
+        a = fpu.get(0)
+        value, pushed, flags = fn(a, st.cw) if with_cw else fn(a)
+        fpu.put(0, value)
+        if pushed is not None and not fpu.push(pushed):
+            return nxt
+        st.sw = (st.sw & keep) | flags
+        return nxt
+    return fpush
+
+
+def _build_fbld(instr: Instr, row: Spec, ctx: Context) -> Op:
+    fpu, nxt, get, from_bcd = _Fpu(instr, ctx), _next(instr), reader(instr.operands[0], ctx), row.fn
+
+    def fbld() -> int:
+        fpu.check_mmx()
+        fpu.push(from_bcd(get())[0])
+        return nxt
+    return fbld
+
+
+def _build_fbstp(instr: Instr, row: Spec, ctx: Context) -> Op:
+    fpu, nxt, st, to_bcd = _Fpu(instr, ctx), _next(instr), ctx.state, row.fn
+    put = writer(instr.operands[0], ctx)
+
+    def fbstp() -> int:
+        fpu.check_mmx()
+        bits, flags = to_bcd(fpu.get(0), st.cw)
+        fpu.flags(flags)
+        put(bits)
+        fpu.pop()
+        return nxt
+    return fbstp
+
+
 def _build_finit(instr: Instr, row: Spec, ctx: Context) -> Op:
     st, nxt = ctx.state, _next(instr)
 
@@ -1460,6 +1570,93 @@ def _build_finit(instr: Instr, row: Spec, ctx: Context) -> Op:
         st.mmx_since = None
         return nxt
     return finit
+
+
+def _build_ffree(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FFREE ST(i): tag the register empty; TOP and the value stay, C1 is cleared (Intel
+    leaves C0-C3 undefined; the host clears C1 and keeps the others)."""
+    st, nxt, j = ctx.state, _next(instr), instr.operands[0].reg.number
+
+    def ffree() -> int:
+        st.tags[(st.top + j) & 7] = TAG_EMPTY
+        st.sw &= ~_C1
+        return nxt
+    return ffree
+
+
+def _build_fstack(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FINCSTP, FDECSTP: move TOP by one without touching tags or values; C1 = 0."""
+    st, nxt, step = ctx.state, _next(instr), row.extra["step"]
+
+    def fstack() -> int:
+        st.top = (st.top + step) & 7
+        st.sw &= ~_C1
+        return nxt
+    return fstack
+
+
+_CLEARED_BY_FCLEX = 0x80FF  # B, ES, SF and the six exception flags; C0-C3 and TOP stay
+
+
+def _build_fclex(instr: Instr, row: Spec, ctx: Context) -> Op:
+    st, nxt = ctx.state, _next(instr)
+
+    def fclex() -> int:
+        st.sw &= ~_CLEARED_BY_FCLEX
+        return nxt
+    return fclex
+
+
+def _cw_log(ctx: Context):
+    """Where a traced run records control words an instruction loads (FDIV's timing)."""
+    return getattr(ctx.memory, "cw_loads", None)
+
+
+def _build_fstenv(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FNSTENV/FSTENV (28 bytes) and FNSAVE/FSAVE (the 28 plus ST(0)..ST(7), 108 bytes).
+
+    After storing, FNSTENV masks every exception (CW |= 3Fh) and FNSAVE initialises the
+    FPU as FNINIT does (Intel SDM Vol. 2, FSTENV and FSAVE)."""
+    st, nxt, write = ctx.state, _next(instr), ctx.memory.write
+    ea, save, loads = address_fn(instr.operands[0], st.gpr), row.extra["registers"], _cw_log(ctx)
+
+    def fstenv() -> int:
+        base = ea()
+        for k, word in enumerate(st.environment()):
+            write((base + 4 * k) & M32, 4, word)
+        if save:
+            for j in range(8):
+                write((base + 28 + 10 * j) & M32, 10, st.st(j))
+            st.fpu_reset()
+            st.mmx_since = None
+        else:
+            st.cw |= 0x3F
+        if loads is not None:
+            loads.append(st.cw)
+        return nxt
+    return fstenv
+
+
+def _build_fldenv(instr: Instr, row: Spec, ctx: Context) -> Op:
+    """FLDENV (28 bytes) and FRSTOR (108 bytes): the inverse of FNSTENV and FNSAVE."""
+    st, nxt, read = ctx.state, _next(instr), ctx.memory.read
+    ea, restore, loads = address_fn(instr.operands[0], st.gpr), row.extra["registers"], \
+        _cw_log(ctx)
+
+    def fldenv() -> int:
+        base = ea()
+        words = [read((base + 4 * k) & M32, 4) for k in range(7)]
+        if restore:
+            top = words[1] >> 11 & 7
+            for j in range(8):
+                value = read((base + 28 + 10 * j) & M32, 10)
+                p = (top + j) & 7
+                st.sexp[p], st.mant[p] = value >> 64, value & f80.SIG_MASK
+        st.load_environment(words)
+        if loads is not None:
+            loads.append(st.cw)
+        return nxt
+    return fldenv
 
 
 BUILDERS: dict[str, Callable[[Instr, Spec, Context], Op]] = {
@@ -1485,5 +1682,10 @@ BUILDERS: dict[str, Callable[[Instr, Spec, Context], Op]] = {
     "fconst": _build_fconst, "fxch": _build_fxch, "funary": _build_funary,
     "funary_cw": _build_funary, "ftst": _build_ftst, "fcom": _build_fcom,
     "farith": _build_farith, "fiarith": _build_fiarith, "finit": _build_finit,
+    "ficom": _build_fcom, "fxam": _build_fxam, "fbinary": _build_fbinary,
+    "fpush": _build_fpush, "fbld": _build_fbld, "fbstp": _build_fbstp,
+    "fbinary_pop": _build_fbinary_pop,
+    "ffree": _build_ffree, "fstack": _build_fstack, "fclex": _build_fclex,
+    "fstenv": _build_fstenv, "fldenv": _build_fldenv,
 }
 

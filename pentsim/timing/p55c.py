@@ -30,12 +30,9 @@ from pentsim.timing.timeline import Stall, Timeline
 # Imperfect pairing: clocks of a pair by U class x V class (0 reg-only/MOV, 1 RM, 2 RMW).
 PAIR_MATRIX = ((1, 2, 3), (2, 2, 3), (3, 4, 5))  # [A00 §10.2 rule 4]
 _MEM_CLASS = {"none": 0, "mov": 0, "rm": 1, "rmw": 2}
-_FXCH_PARTNERS = {"fld", "fadd", "fsub", "fsubr", "fmul", "fdiv", "fdivr", "fcom", "fcomp",
-                  "fcompp", "fchs", "fabs", "faddp", "fsubp", "fsubrp", "fmulp", "fdivp",
-                  "fdivrp"}
 _CONDITIONAL = {"jcc", "loop", "loopcc", "jecxz"}
 _UNKNOWN = object()  # not yet in the pair-decision cache
-_FDIV = frozenset({"fdiv", "fdivr", "fdivp", "fdivrp"})
+_FDIV = frozenset({"fdiv", "fdivr", "fdivp", "fdivrp", "fidiv", "fidivr"})
 _PRECISION = {0: 24, 1: 64, 2: 53, 3: 64}  # x87 PC field -> significand bits (01 reserved)
 _DECODE_DETAIL = {"I-cache miss": "code cache miss: line fetched before decode",
                   "prefix decode": "66h/67h or other prefix decode clocks",
@@ -56,6 +53,11 @@ def _aligned(address: int, size: int) -> bool:
 def bank_conflict(u_accesses: tuple, v_accesses: tuple) -> bool:
     """The halves of a pair touch one cache bank (address bits 2-4) [A00 §10.2]."""
     return any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in u_accesses for y in v_accesses)
+
+
+def _occupancy(tc) -> int:
+    """Clocks an x87 instruction holds its pipe: up to where its trailing overlap begins."""
+    return max(1, tc.clocks - tc.int_overlap)
 
 
 def _string_bank_conflicts(mnemonic: str, accesses: tuple) -> int:
@@ -96,6 +98,7 @@ class P55CModel:
         self.on = {name: self.opt.on(name) for name in RULES}  # looked up per step
         self.decode_costs = [self._decode_cost(s) for s in self.info]
         self.cost = [self._clocks(s) for s in self.info]  # clocks of each, issued alone
+        self.rep_two_streams = {s.instr.index for s in self.info if s.tc.accesses == 2}
         # (address, first and last 32-byte code line, length) of each, for the fetch
         self.fetch = [(s.instr.address, s.instr.address >> 5,
                        (s.instr.address + s.length - 1) >> 5, s.length) for s in self.info]
@@ -246,8 +249,7 @@ class P55CModel:
         return None
 
     def _fp_pair_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
-        if v.instr.mnemonic == "fxch" and self.on["x87.fxch"] and \
-                u.instr.mnemonic in _FXCH_PARTNERS:
+        if v.instr.mnemonic == "fxch" and self.on["x87.fxch"] and u.tc.fx:
             return None
         return "x87 instructions pair only as FLD/FADD/FMUL/… + FXCH"
 
@@ -413,7 +415,8 @@ class P55CModel:
                                            f"read at {address:#x}"))
         if extras is not None:
             start += self._combined_extra(extras, stalls)
-        if len(members) == 1 and on["imperfect.bank"]:
+        if len(members) == 1 and steps[members[0]][0] in self.rep_two_streams and \
+                on["imperfect.bank"]:
             s = self.info[steps[members[0]][0]]
             if s.tc.accesses == 2:  # REP MOVS / REP CMPS
                 conflicts = _string_bank_conflicts(s.instr.mnemonic, steps[members[0]][1])
@@ -577,22 +580,26 @@ class P55CModel:
         """Clocks the instruction holds its pipe when issued alone; x87 instructions release
         it when their trailing overlap clocks begin (the overlap is the hardware's, not a
         rule: `x87.latency` governs only the waits for results and for the FPU). -1 marks
-        a cost that depends on the run (`_repeat_clocks`)."""
-        if s.tc.data:
+        a cost that depends on the run (`_dynamic_clocks`)."""
+        tc = s.tc
+        if tc.data or (tc.early is not None and _occupancy(tc.early) != _occupancy(tc)):
             return -1
         if s.instr.mnemonic == "fxch" and not self.on["x87.fxch"]:
             return 0
         if s.family == "x87":
-            return max(1, s.tc.clocks - s.tc.int_overlap)
-        return s.tc.clocks
+            return _occupancy(tc)
+        return tc.clocks
 
     def _dynamic_clocks(self, s: StaticInfo, k: int, steps) -> int:
         """Clocks that depend on the run. A REP string instruction: base + per-iteration
         clocks for the iterations its memory accesses show [A00 §28.1]. BSF/BSR: about
         11 + 2n for n bits scanned [A97], 6 (BSF) / 7 (BSR) for a zero source [P54C-M].
         CPUID: 14 for leaf 0, 16 for the others [P54C-M]. 16-bit PUSHA/POPA: 9 when SP is
-        divisible by 4, else 5 [A00 §28.1]."""
+        divisible by 4, else 5 [A00 §28.1]. FSIN/FCOS of zero: their early class."""
         tc = s.tc
+        if tc.data is None:  # an x87 instruction that finishes early on a zero operand
+            early = self.notes.get(k) == ZERO
+            return _occupancy(tc.early if early else tc)
         if tc.data == "rep":
             return tc.clocks + tc.per_iteration * (len(steps[k][1]) // tc.accesses)
         if tc.data == "stack_alignment":  # the lowest stack address is SP (after PUSHA)
