@@ -26,7 +26,9 @@ far off the total may be.
    freedom the strata's samples give (2.576 for many, 9.9 for two). While the bound is
    wider than asked, time more scanlines where the spread is (Neyman allocation) and
    estimate again; a stratum timed whole contributes no error. When the error asked
-   needs every scanline, they are all timed in order instead: the measurement itself.
+   needs every scanline, they are all timed in order: the measurement itself. Each round
+   times its whole sample again, top to bottom on a fresh model, so that no scanline meets
+   caches warmed by scanlines below it.
 
 The bound is statistical: it covers which scanlines were picked, not the warming (a timed
 scanline meets the state its upper neighbour left, not exactly that of every scanline
@@ -102,6 +104,7 @@ class RowTimer(KernelMachine):
         self.zbuf = scene.initial_zbuf() if scene.zbuffer else None
         self._row: list[int] | None = None  # [clocks, instructions] of the row timing
         self.last = -2  # the row timed last
+        self.traced = 0  # scanlines run
 
     def pass_span(self, scene: Scene, span: Span, screen: int, zbuf: int = 0) -> None:
         self._in_pass = True
@@ -135,7 +138,7 @@ class RowTimer(KernelMachine):
             clocks, instructions = self._row
         finally:
             self._row = None
-        self.last = y
+        self.last, self.traced = y, self.traced + 1
         return clocks, instructions
 
 
@@ -183,7 +186,7 @@ class AccuracyEstimate:
     first: int  # clocks of scanline 0
     rounds: int
     timed_rows: int  # scanlines whose clocks count
-    traced_rows: int  # scanlines run with a Trace (the timed ones and their neighbours)
+    traced_rows: int  # scanlines run with a Trace in the last round (with neighbours)
     timed_instructions: int
     seconds: float  # wall time of the timing (traced runs and the model)
     measured: int | None = None  # every scanline timed in order; None: not checked
@@ -276,48 +279,50 @@ def time_to_error(scene: Scene, target: float, counts: dict[int, int],
     if not 0 < target < 1:
         raise PentsimError(f"--error {100 * target:g}%: a relative error between 0% and 100%")
     start = time.perf_counter()
-    timer = RowTimer(scene, program, options)
-    first, _ = timer.time(0)
     strata = strata_of(counts, scene.height)
     rest = sum(len(s.rows) for s in strata)
     want = {id(s): min(len(s.rows), max(PILOT, round(PILOT_ROWS * len(s.rows) / rest)))
             for s in strata}
-    rounds = 0
+    chosen: dict[int, list[int]] = {id(s): [] for s in strata}
+    rounds, traced = 0, 0
     while True:
         rounds += 1
-        todo = sorted(y for s in strata for y in _spread_pick(
-            [r for r in s.rows if r not in s.timed], want[id(s)] - len(s.timed)))
-        where = {y: s for s in strata for y in s.rows}
-        for y in todo:
-            where[y].timed[y] = timer.time(y)[0]
-            if progress is not None:
-                progress(sum(len(s.timed) for s in strata) + 1, scene.height)
+        for s in strata:  # add to the sample, spread among the scanlines not in it yet
+            mine = chosen[id(s)]
+            mine += _spread_pick([r for r in s.rows if r not in mine], want[id(s)] - len(mine))
+        # a fresh model times the whole sample top to bottom: no scanline meets caches
+        # that a scanline below it warmed, which an in-order timing never shows it
+        first, traced = _time_sample(scene, strata, chosen, program, options, progress)
         clocks, bound = estimate(strata, counts, first)
         if bound <= target * clocks or rounds >= MAX_ROUNDS or \
                 all(len(s.timed) == len(s.rows) for s in strata):
             break
         want = _allocate(strata, counts, target * clocks)
-        if all(want[id(s)] >= len(s.rows) for s in strata):
-            # the error asked needs every scanline: time them all in order, as `check`
-            # does, for the measurement itself rather than a sum of rows timed out of order
-            timer = RowTimer(scene, program, options)
-            first = timer.time(0)[0]
-            for s in strata:
-                s.timed.clear()
-            where = {y: s for s in strata for y in s.rows}
-            for y in range(1, scene.height):
-                where[y].timed[y] = timer.time(y)[0]
-            clocks, bound = estimate(strata, counts, first)
-            rounds += 1
-            break
     timed = [y for s in strata for y in s.timed] + [0]
     return AccuracyEstimate(
         target=target, rows=scene.height, pixels=scene.width * scene.height,
         instructions=sum(counts.values()), clocks=clocks, bound=bound, strata=list(strata),
-        first=first, rounds=rounds, timed_rows=len(timed),
-        traced_rows=len(set(timed) | {y - 1 for y in timed if y > 0}),
+        first=first, rounds=rounds, timed_rows=len(timed), traced_rows=traced,
         timed_instructions=sum(counts[y] for y in timed),
         seconds=time.perf_counter() - start)
+
+
+def _time_sample(scene: Scene, strata: Sequence[Stratum], chosen: dict[int, list[int]],
+                 program: Program | None, options: Options | None,
+                 progress: Callable[[int, int], None] | None) -> tuple[int, int]:
+    """Time scanline 0 and the chosen scanlines, top to bottom, on a fresh model (each
+    after its upper neighbour), filling the strata's `timed`; returns scanline 0's
+    clocks and how many scanlines ran with a Trace."""
+    timer = RowTimer(scene, program, options)
+    first = timer.time(0)[0]
+    where = {y: s for s in strata for y in chosen[id(s)]}
+    for s in strata:
+        s.timed.clear()
+    for n, y in enumerate(sorted(where), 1):
+        where[y].timed[y] = timer.time(y)[0]
+        if progress is not None:
+            progress(n, len(where))
+    return first, timer.traced
 
 
 def _allocate(strata: Sequence[Stratum], counts: dict[int, int], bound: float) -> dict:
