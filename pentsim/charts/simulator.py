@@ -18,10 +18,12 @@ is written beside it, one row per configuration and workload plus an `(all)` row
 configuration: `seconds` is what the chart plots (the functional run's time; Trace +
 model for the others), `model_s` the model's share alone.
 
-Workloads are (name, program, entry, args, memory) tuples, so the texture passes can be
-added to `article_workloads()`'s list later. `sample_points` is the hook for the
-`--sample K` chart (sample rate against the error of the extrapolated clocks); sampling is
-not implemented yet.
+Workloads are (name, program, entry, args, memory) tuples. `full memo` is the full model
+memoized (`pentsim.timing.memo`: the same clocks; these single cold calls replay less
+than a render's scanlines do). With `samples` the chart also draws scanline sampling
+(`--sample K`, `pentsim.render.sampling`) and scanlines chosen for an asked error
+(`--error E`, `pentsim.render.accuracy`) on a 64x64 marble, each point at its measured
+error against every scanline timed.
 """
 
 from __future__ import annotations
@@ -399,7 +401,8 @@ def chart_simulator(out: Path, workloads: Sequence[Workload] | None = None,
                     repeat: int = 3, samples: bool = False) -> tuple[Path, Path]:
     """Measure, write simulator_chart.csv and draw simulator_chart.png in `out`; with
     `samples`, also the scanline-sampling points of a 64x64 marble render (time per
-    instruction and error of `pentsim render --sample K` for K = 1, 2, 4, 8, 16)."""
+    instruction and error of `pentsim render --sample K` for K = 1, 2, 4, 8, 16, and of
+    `--error E` for each E in ERRORS)."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:

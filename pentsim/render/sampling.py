@@ -1,11 +1,13 @@
 """Time a render's scanlines on the P55C model: every one, or every K-th and extrapolate.
 
 Why sample: running a render's asm costs about 0.6 µs per simulated instruction, recording
-its Trace about 0.7 µs more, and the full P55C model about 3 µs more, so timing a long
-render costs seven times what drawing it does. A texture's scanlines cost nearly the same
-(the same loops over the same tables; only the lattice cells and, with a Z-buffer, the end
-pixels differ), so timing every K-th scanline and scaling up gives nearly the same total for
-1/K of the model's time.
+its Trace about 0.7 µs more, and the full P55C model about 3 µs more unmemoized (a fraction
+of that memoized, `pentsim.timing.memo`), so timing a long render costs several times what
+drawing it does. (`--error E`, `pentsim.render.accuracy`, chooses the scanlines for an
+asked accuracy instead of a fixed K, and traces only those.) A texture's scanlines cost
+nearly the same (the same loops over the same tables; only the lattice cells and, with a
+Z-buffer, the end pixels differ), so timing every K-th scanline and scaling up gives nearly
+the same total for 1/K of the model's time.
 
 What the model remembers between scanlines matters: timed alone, every K-th scanline finds
 the data cache holding the table lines of a scanline K rows back, not those of the row just
