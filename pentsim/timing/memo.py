@@ -81,7 +81,7 @@ from pentsim.timing.options import Options
 from pentsim.timing.p55c import _BRANCHES, P55CModel, _aligned, bank_conflict
 from pentsim.timing.timeline import Stall, Timeline
 
-MAX_ENTRIES = 200_000  # memo entries a model keeps (each holds a block's rows)
+MAX_ENTRIES = 20_000  # memo entries a model keeps (each holds a block's rows: a few KB)
 _MARK = "\x00"  # brackets an access in a stall detail stored in the memo
 
 
