@@ -1,8 +1,8 @@
 """`--error E` against the truth: a frame's clocks estimated to E, then measured in full.
 
 For one scene (default: marble 640x480, 3 octaves, as `pentsim render marble --size
-640x480 --octaves 3 --report --error 1%` draws it): draw it without a Trace (the
-instructions per scanline), then for each asked error time the scanlines it needs
+640x480 --octaves 3 --report --error 1%` draws it): draw it without a Trace on the batched
+engine (the instructions per scanline), then for each asked error time the scanlines it needs
 (`pentsim.render.accuracy.time_to_error`, a fresh model each), and once time every
 scanline in order on one model (memoized, the same clocks as without). Prints per error:
 the estimate, its 99% bound, the measured error and whether the bound held, and the wall
@@ -32,12 +32,12 @@ def main() -> int:
     width, height = parse_size(args.size)
     scene = Scene(args.texture, width, height, octaves=args.octaves)
     start = time.perf_counter()
-    counter = accuracy.CountingKernelMachine(scene.fmt)
+    counter = accuracy.CountingBatchKernelMachine(scene.fmt)
     counter.render(scene)
     image_s = time.perf_counter() - start
     instructions = sum(counter.row_instructions.values())
     print(f"{args.texture} {width}x{height}, {args.octaves} octaves: {instructions:,} pass "
-          f"instructions; image without a Trace {image_s:.1f} s")
+          f"instructions; image without a Trace (batched engine) {image_s:.1f} s")
     results = [accuracy.time_to_error(scene, float(e) / 100, counter.row_instructions)
                for e in args.errors.split(",")]
     start = time.perf_counter()

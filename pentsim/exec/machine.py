@@ -109,6 +109,40 @@ def _raw(data) -> bytes:
     return bytes(data)
 
 
+def set_register(st: CpuState, name: str, value: int) -> None:
+    """Set a register by name (eax…edi and their parts, mm0…mm7, eflags, fpu_cw)."""
+    key = name.lower()
+    if key == "eflags":
+        st.set_eflags(value)
+        return
+    if key in ("fpu_cw", "cw"):
+        st.cw = value & 0xFFFF
+        return
+    reg = registers.lookup(key)
+    if reg is None or reg.kind not in ("gpr", "mmx"):
+        known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
+        raise PentsimError(f"cannot set {name}", did_you_mean(name, known) or
+                           "registers: eax…edi (and ax, al …), mm0…mm7, eflags, fpu_cw")
+    if reg.kind == "mmx":
+        st.mant[reg.number] = value & ((1 << 64) - 1)
+        st.sexp[reg.number] = 0xFFFF
+        return
+    full = registers.GPR32.index(reg.full)
+    mask = reg.mask
+    st.gpr[full] = (st.gpr[full] & ~mask & 0xFFFFFFFF) | ((value << reg.shift) & mask)
+
+
+def _observed(op: Callable[[], int], observe: Callable[[Machine], None],
+              machine: Machine) -> Callable[[], int]:
+    """`op`, then `observe(machine)`, also when `op` ends the call (Halt) or faults."""
+    def run() -> int:
+        try:
+            return op()
+        finally:
+            observe(machine)
+    return run
+
+
 def _kind(instr: Instr) -> str:
     from pentsim.isa.table import spec
 
@@ -215,26 +249,7 @@ class Machine:
 
     # ---- registers ----------------------------------------------------------------------
     def set_register(self, name: str, value: int) -> None:
-        st = self.state
-        key = name.lower()
-        if key == "eflags":
-            st.set_eflags(value)
-            return
-        if key in ("fpu_cw", "cw"):
-            st.cw = value & 0xFFFF
-            return
-        reg = registers.lookup(key)
-        if reg is None or reg.kind not in ("gpr", "mmx"):
-            known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
-            raise PentsimError(f"cannot set {name}", did_you_mean(name, known) or
-                               "registers: eax…edi (and ax, al …), mm0…mm7, eflags, fpu_cw")
-        if reg.kind == "mmx":
-            st.mant[reg.number] = value & ((1 << 64) - 1)
-            st.sexp[reg.number] = 0xFFFF
-            return
-        full = registers.GPR32.index(reg.full)
-        mask = reg.mask
-        st.gpr[full] = (st.gpr[full] & ~mask & 0xFFFFFFFF) | ((value << reg.shift) & mask)
+        set_register(self.state, name, value)
 
     # ---- calls --------------------------------------------------------------------------
     def entry_index(self, entry: str | None) -> int:
@@ -262,8 +277,14 @@ class Machine:
 
     def call(self, entry: str | None = None, args: Sequence[int] = (),
              regs: Mapping[str, int] | None = None,
-             max_steps: int = DEFAULT_MAX_STEPS) -> CallResult:
-        """Call `entry` like a cdecl function and run until it returns."""
+             max_steps: int = DEFAULT_MAX_STEPS,
+             observe: Callable[[Machine], None] | None = None) -> CallResult:
+        """Call `entry` like a cdecl function and run until it returns.
+
+        `observe`, if given, is called with the machine once when the call starts (arguments
+        and return address pushed) and again after every instruction, the RET that ends the
+        call included; the step mode of the HTML report records registers with it. Without
+        it the run loop is untouched."""
         pc = self.entry_index(entry)
         st = self.state
         for name, value in (regs or {}).items():
@@ -278,6 +299,10 @@ class Machine:
         if isinstance(self.memory, TracingMemory):
             self.memory.log.clear()
         warned = len(st.warnings)
+        compiled = self.ops
+        if observe is not None:
+            observe(self)
+            self.ops = [_observed(op, observe, self) for op in compiled]
         try:
             if self.tracing:
                 steps, trace = self._run_traced(pc, max_steps)
@@ -285,6 +310,8 @@ class Machine:
                 steps, trace = self._run(pc, max_steps), None
         except ExecFault as e:
             raise self._locate(e) from None
+        finally:
+            self.ops = compiled
         return CallResult(steps, trace, st.warnings[warned:])
 
     def _run(self, pc: int, limit: int) -> int:

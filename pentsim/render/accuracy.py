@@ -4,8 +4,9 @@ The clocks of a whole frame are the sum of its scanlines' clocks. Timing every s
 costs a traced run of every one; this times as few as the asked error allows and says how
 far off the total may be.
 
-1. Draw the image without a Trace (the fast path; the row's pass instructions are counted
-   as it goes: `CountingKernelMachine`).
+1. Draw the image without a Trace (the batched engine, every scanline a lane, or the
+   scalar one; each scanline's pass instructions are counted as it goes:
+   `CountingBatchKernelMachine`, `CountingKernelMachine`).
 2. Group the scanlines after the first into strata by what makes their cost differ: the
    instructions their pass calls run, which follow the span lengths (a perspective
    scanline's cuts, a Z-buffer's visible run where the pass skips work) and the texture's
@@ -53,7 +54,8 @@ from typing import TextIO
 
 import numpy as np
 
-from pentsim.kernels.harness import KernelMachine
+from pentsim.kernels.batched import BatchKernelMachine
+from pentsim.kernels.harness import KernelMachine, pass_call
 from pentsim.kernels.scene import Scene, Span
 from pentsim.masm import Program
 from pentsim.masm.errors import PentsimError
@@ -87,6 +89,28 @@ class CountingKernelMachine(KernelMachine):
         super().pass_span(scene, span, screen, zbuf)
         self.row_instructions[span.y] = self.row_instructions.get(span.y, 0) + \
             self.steps - before
+
+
+class CountingBatchKernelMachine(BatchKernelMachine):
+    """The batched engine (every scanline a lane), counting each scanline's pass
+    instructions as CountingKernelMachine does."""
+
+    def __init__(self, fmt: str = "565", program: Program | None = None):
+        super().__init__(fmt, program)
+        self.row_instructions: dict[int, int] = {}
+        self._pass_entry: str | None = None
+
+    def render(self, scene: Scene, progress: Callable[[int, int], None] | None = None,
+               with_turbulence: bool = False):
+        self._pass_entry = pass_call(scene, scene.row_spans(0)[0], 0)[0]
+        return super().render(scene, progress, with_turbulence)
+
+    def call(self, entry: str, args: Sequence, rows: Sequence[int]):
+        steps = super().call(entry, args, rows)
+        if entry == self._pass_entry:
+            for y, n in zip(rows, steps):
+                self.row_instructions[y] = self.row_instructions.get(y, 0) + int(n)
+        return steps
 
 
 class RowTimer(KernelMachine):
@@ -403,12 +427,13 @@ def report_text(result: AccuracyEstimate) -> str:
 def chart_points(scene: Scene, errors: Sequence[float], workload: str) -> list:
     """For each asked error E (%), the --error way's cost and its measured error, as
     simulator-chart points: x = wall time per instruction of drawing the image without a
-    Trace plus timing the chosen scanlines, y = |estimate - every scanline timed| / that,
-    in %. One image, a fresh model per E, and one timing of every scanline in order."""
+    Trace (the batched engine) plus timing the chosen scanlines, y = |estimate - every
+    scanline timed| / that, in %. One image, a fresh model per E, and one timing of every
+    scanline in order."""
     from pentsim.charts.simulator import Config, Measurement
 
     start = time.perf_counter()
-    counter = CountingKernelMachine(scene.fmt)
+    counter = CountingBatchKernelMachine(scene.fmt)
     counter.render(scene)
     image_s = time.perf_counter() - start
     results = [time_to_error(scene, e / 100, counter.row_instructions) for e in errors]
@@ -425,15 +450,18 @@ def chart_points(scene: Scene, errors: Sequence[float], workload: str) -> list:
 
 
 # ---- the command-line surface (`pentsim render ... --report --error E`) -------------------
-class ErrorTargetMachine(CountingKernelMachine):
-    """The machine `pentsim render --error E` draws with: no Trace while drawing; the
-    timing to E follows the render (`report_render`)."""
+@dataclass
+class ErrorTarget:
+    """What `pentsim render --error E` asked, and the machine that draws the image (no
+    Trace; the batched engine unless --engine scalar), counting each scanline's pass
+    instructions; the timing to E follows the render (`report_render`)."""
 
-    def __init__(self, scene: Scene, target: float, check: bool, options: Options,
-                 program: Program | None = None):
-        super().__init__(scene.fmt, program)
-        self.scene, self.target, self.check, self.options = scene, target, check, options
-        self.program = program
+    scene: Scene
+    target: float
+    check: bool
+    options: Options
+    machine: CountingKernelMachine | CountingBatchKernelMachine
+    program: Program | None = None
 
 
 def report_machine(args: argparse.Namespace, scene: Scene, program: Program | None = None):
@@ -447,23 +475,32 @@ def report_machine(args: argparse.Namespace, scene: Scene, program: Program | No
                            "give one")
     check = bool(getattr(args, "check_sample", False)) or \
         scene.width * scene.height <= sampling.AUTO_CHECK_PIXELS
-    return ErrorTargetMachine(scene, target, check, sampling.options(args), program)
+    machine = CountingKernelMachine(scene.fmt, program) \
+        if getattr(args, "engine", "batched") == "scalar" else \
+        CountingBatchKernelMachine(scene.fmt, program)
+    return ErrorTarget(scene, target, check, sampling.options(args), machine, program)
 
 
-def report_render(machine, out: TextIO | None = None) -> None:
-    """Print the report of a render drawn with the machine `report_machine` returned; for
+def drawing_machine(timed):
+    """The machine to draw with for what `report_machine` returned (None: the default)."""
+    return timed.machine if isinstance(timed, ErrorTarget) else timed
+
+
+def report_render(timed, out: TextIO | None = None) -> None:
+    """Print the report of a render drawn for what `report_machine` returned; for
     --error, first time the scanlines the asked error needs (and every one, to check)."""
-    if not isinstance(machine, ErrorTargetMachine):
-        sampling.report_render(machine, out)
+    if not isinstance(timed, ErrorTarget):
+        sampling.report_render(timed, out)
         return
-    scene = machine.scene
-    result = time_to_error(scene, machine.target, machine.row_instructions, machine.program,
-                           machine.options)
-    if machine.check:
-        check(scene, result, machine.program, machine.options)
+    scene = timed.scene
+    result = time_to_error(scene, timed.target, timed.machine.row_instructions,
+                           timed.program, timed.options)
+    if timed.check:
+        check(scene, result, timed.program, timed.options)
     print(report_text(result), file=out or sys.stdout)
 
 
-__all__ = ["AccuracyEstimate", "CountingKernelMachine", "ErrorTargetMachine", "RowTimer",
-           "chart_points", "check", "estimate", "parse_error", "report_machine", "report_render",
-           "report_text", "strata_of", "time_to_error"]
+__all__ = ["AccuracyEstimate", "CountingBatchKernelMachine", "CountingKernelMachine",
+           "ErrorTarget", "RowTimer", "chart_points", "check", "drawing_machine", "estimate",
+           "parse_error", "report_machine", "report_render", "report_text", "strata_of",
+           "time_to_error"]

@@ -3,9 +3,9 @@
 The P5 issues in order, so the clocks of a basic block (a straight run of steps ending at a
 control transfer, or at the end of the Trace) are a function of three things alone:
 
-1. the block: its static instructions (its first instruction and length say which: inside
-   a block every step falls through to the next), and whether it ends the Trace (the last
-   step then pairs with nothing: "end of trace");
+1. the block: its static instructions (its first instruction and length say which, once
+   its steps are checked to run them in order, as a Trace of the interpreter does), and
+   whether it ends the Trace (the last step then pairs with nothing: "end of trace");
 2. the pipeline state on entry, `P55CModel.pipeline_state()`: every attribute `_reset_run`
    sets, in a normal form relative to the entry clock c0 (`P55CModel.PIPELINE_STATE`);
 3. the outcomes of the block's address-dependent events, in order: the data cache's answer
@@ -190,7 +190,7 @@ class MemoModel(P55CModel):
         # ends the Trace changes nothing here (its last step is a control transfer that
         # pairs, if at all, with the step before it)
         self.pairs: dict[tuple[int, int], tuple[tuple[int, int], ...]] = {}
-        self.eligible: dict[tuple, bool] = {}
+        self.eligible: dict[tuple, list[int] | bool] = {}  # block -> its instructions
         self.code_reads: dict[tuple, tuple] = {}  # block -> its code reads after step 0
         self.code_fits = self._code_fits()
         self.code_resident: set[tuple] = set()  # blocks whose code lines are all in
@@ -217,7 +217,6 @@ class MemoModel(P55CModel):
             stop = min(k + lengths[first], n)
             block = (first, stop - k, stop == n)
             stats.blocks += 1
-            stats.steps += stop - k
             events = None
             fetched = self.fetched_line
             if self._memoizable(block, steps, k, stop):
@@ -225,6 +224,7 @@ class MemoModel(P55CModel):
                 entry = memo.get(self._key(block, state, events))
                 if entry is not None:
                     stats.hits += 1
+                    stats.steps += stop - k
                     stats.hit_steps += stop - k
                     pieces.append((entry, k, clock, [steps[k + j][1][i][0] for j, i in
                                                      entry.sources]))
@@ -234,7 +234,7 @@ class MemoModel(P55CModel):
             if not live:
                 self.set_pipeline_state(self.forms[state], clock, k)
             rows: list[tuple] = []
-            self._simulate(steps, k, stop, block, rows, events, fetched)
+            stop = self._simulate(steps, k, stop, block, rows, events, fetched)
             entry_state, state = state, self._intern(self.pipeline_state())
             if events is not None:
                 if events[3] is None:  # the block's first time: its pairs are known now
@@ -245,6 +245,7 @@ class MemoModel(P55CModel):
                     memo[self._key(block, entry_state, events)] = entry
                 _fill_rows(entry, rows, 0, [steps[k + j][1][i][0] for j, i in entry.sources])
             pieces.append(rows)
+            stats.steps += stop - k
             clock, live, k = self.clock, True, stop
         if not live:
             self.set_pipeline_state(self.forms[state], clock, n)
@@ -264,18 +265,23 @@ class MemoModel(P55CModel):
         return state
 
     def _memoizable(self, block: tuple, steps: list, k: int, stop: int) -> bool:
-        """Not a block with an instruction whose clocks come from the run's data, a
-        straight run of steps, and on the P54C (first-time pairing) one whose instructions
-        all ran before."""
+        """A block that ends a slot, has no instruction whose clocks come from the run's
+        data, runs its instructions in order, and on the P54C (first-time pairing) one
+        whose instructions all ran before."""
         ok = self.eligible.get(block)
-        first, length, _ = block
+        first, length, at_end = block
         if ok is None:
-            ok = all(self.info[i].tc.data is None for i in range(first, first + length))
+            # a slot ends with it: at a control transfer (or the Trace's end), not at the
+            # program's last instruction only
+            ok = (at_end or self.info[first + length - 1].kind in _BRANCHES) and \
+                all(self.info[i].tc.data is None for i in range(first, first + length))
             if ok and self.first_time and not all(i in self.seen for i in
                                                   range(first, first + length)):
                 return False  # asked again next time
-            self.eligible[block] = ok
-        return ok and steps[stop - 1][0] == first + length - 1
+            self.eligible[block] = ok = list(range(first, first + length)) if ok else False
+        # a Trace of the interpreter runs a block's instructions in order, but a Trace
+        # can be made otherwise (pentsim.schedule times permuted blocks)
+        return bool(ok) and [index for index, _, _ in steps[k:stop]] == ok
 
     # ---- the events -----------------------------------------------------------------------
     def _play(self, steps: list, k: int, stop: int, block: tuple, facts: list) -> tuple:
@@ -394,15 +400,14 @@ class MemoModel(P55CModel):
 
     # ---- a miss -------------------------------------------------------------------------
     def _simulate(self, steps: list, k: int, stop: int, block: tuple, rows: list,
-                  events: tuple | None, fetched: int) -> None:
-        """Let the model issue the block. With `events` (played, the block entered with
-        code line `fetched` fetched last), against stand-ins that answer as played, and
-        with each access address marked by its position."""
+                  events: tuple | None, fetched: int) -> int:
+        """Let the model issue the block and return the step after it. With `events`
+        (played, the block entered with code line `fetched` fetched last), against
+        stand-ins that answer as played, and with each access address marked by its
+        position. Without, up to `stop` or the end of the slot that reaches past it (in a
+        Trace whose steps leave program order the static block need not end a slot)."""
         if events is None:
-            end = self.issue_steps(steps, k, stop, rows.append)
-            if end != stop:
-                raise AssertionError(f"memo: a slot crossed the end of the block at {stop}")
-            return
+            return self.issue_steps(steps, k, stop, rows.append)
         data, code, answer, _, _ = events
         accesses, originals = [], []
         for j in range(k, stop):
@@ -436,6 +441,7 @@ class MemoModel(P55CModel):
         if left:
             raise AssertionError(f"memo: the model's issue of steps {k}-{stop - 1} did not "
                                  f"match the events played: {', '.join(left)}")
+        return end
 
 
 _MISALIGNED: dict[int, tuple[bool, ...]] = {}  # size -> misaligned, by address mod 8

@@ -21,7 +21,7 @@ from pentsim.render import accuracy
 
 
 def _estimate(scene: Scene, target: float) -> accuracy.AccuracyEstimate:
-    counter = accuracy.CountingKernelMachine(scene.fmt)
+    counter = accuracy.CountingBatchKernelMachine(scene.fmt)
     counter.render(scene)
     result = accuracy.time_to_error(scene, target, counter.row_instructions)
     accuracy.check(scene, result)
@@ -118,6 +118,15 @@ def test_parse_error(text, value):
 def test_a_bad_error_is_a_user_error(text):
     with pytest.raises(PentsimError, match="--error"):
         accuracy.parse_error(text)
+
+
+def test_both_engines_count_the_same_pass_instructions():
+    scene = Scene("wood", 40, 6, zbuffer=True, perspective=True)
+    scalar, batched = accuracy.CountingKernelMachine(), accuracy.CountingBatchKernelMachine()
+    scalar.render(scene)
+    batched.render(scene)
+    assert scalar.row_instructions == batched.row_instructions
+    assert sorted(scalar.row_instructions) == list(range(6))
 
 
 def test_chart_points_one_per_error():

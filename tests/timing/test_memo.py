@@ -307,3 +307,20 @@ def test_memo_is_the_full_models_default_and_can_be_switched_off():
     assert type(make_model("full", program)) is MemoModel
     assert type(make_model("full", program, Options(memo=False))) is P55CModel
     assert type(make_model("pairing", program)).__name__ == "PairingModel"
+
+
+def test_traces_whose_steps_leave_program_order_time_the_same():
+    """pentsim.schedule times a block's instructions in permuted orders (BlockTimer): such
+    a Trace does not run its blocks' instructions in order, and its steps are simulated,
+    not taken for the block they start like."""
+    from pentsim.schedule.timer import BlockTimer
+
+    program = load(ROOT / "asm/article/zbuf_part2.asm")
+    trace = Machine(program, trace=True).call("zbuf_part2").trace
+    instrs = [program.instructions[i] for i, _, _ in trace.steps[:40]]
+    accesses = [a for _, a, _ in trace.steps[:40]]
+    rng = random.Random(11)
+    orders = [rng.sample(range(40), 40) for _ in range(30)] + [list(range(40))] * 3
+    timers = [BlockTimer(instrs, accesses, Options(memo=memo)) for memo in (False, True)]
+    assert type(timers[1].model) is MemoModel
+    assert [timers[0].clocks(o) for o in orders] == [timers[1].clocks(o) for o in orders]
