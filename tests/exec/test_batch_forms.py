@@ -86,9 +86,8 @@ def test_mmx_form(form: mmx_host.MmxForm) -> None:
 def test_x87_form(form: interp.X87Form) -> None:
     records, _ = form.records(X87_LANES, 0xBA7C)
     body = interp.x87_pentsim_body(form.snippet)
-    lanes = [Lane(regs={"esi": SCRATCH}, memory={SCRATCH: bytes(row[:64])})
-             for row in records]
-    assert records.shape[1] <= 64
+    assert records.shape[1] < STACK_SIZE // 2  # a record fits far below the call's stack
+    lanes = [Lane(regs={"esi": SCRATCH}, memory={SCRATCH: bytes(row)}) for row in records]
     outcome = run_both(_program(body), "f", lanes)
     assert not outcome.differences, outcome.report()
     assert outcome.batch.scalar_steps > 0  # x87 runs lane by lane
