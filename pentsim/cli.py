@@ -17,7 +17,7 @@ from pentsim.charts import simulator as chart_commands
 from pentsim.charts.methods import add_methods_parser
 from pentsim.exec.run import Run, run
 from pentsim.expect import check, expectation_path
-from pentsim.inputs import add_input_arguments, parse_inputs
+from pentsim.inputs import add_cpu_argument, add_input_arguments, parse_inputs
 from pentsim.isa import f80, registers
 from pentsim.latency import command as latency_command
 from pentsim.masm import assemble
@@ -30,7 +30,6 @@ from pentsim.scene import command as scene_command
 from pentsim.scene.chart import add_scene_chart_parser
 from pentsim.schedule import command as schedule_command
 from pentsim.timing import MODELS, RULES, Options
-from pentsim.timing.cpu import CPUS
 
 EXIT_USER_ERROR = 2
 
@@ -208,9 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="print the pentsim.report/1 JSON")
     c.add_argument("--warm", action="store_true",
                    help="call the entry once first and report the second call")
-    c.add_argument("--cpu", choices=sorted(CPUS), default="p55c",
-                   help="a registered CPU description: " + "; ".join(
-                       f"{d.name}: {d.title}" for d in CPUS.values()) + " (default p55c)")
+    add_cpu_argument(c)
     c.add_argument("--model", choices=sorted(MODELS), default="full",
                    help="full (every rule, default), pairing (pairing only, no stalls) or "
                         "count (one clock per instruction)")
@@ -237,10 +234,10 @@ def build_parser() -> argparse.ArgumentParser:
     k.set_defaults(handler=_check)
 
     render_command.add_parser(commands)
-    latency_command.add_parser(commands)
     scene_command.add_parser(commands)
     schedule_command.add_parser(commands)
     diff_command.add_parser(commands)
+    latency_command.add_parser(commands)
     chart_commands.add_parser(commands, add_methods_parser, add_scene_chart_parser)
     return parser
 

@@ -61,7 +61,7 @@ class BatchKernelMachine:
         made again only when the lane count changes."""
         if self.batch is None or self.batch.lanes != lanes:
             b = Batch(self.program, lanes)
-            for name, data in tables(self.fmt).symbols().items():
+            for name, data in tables(self.fmt).images(self.program).items():
                 b.write(name, data)
             self.screen = b.add_buffer("screen", 2 * ROW_WORDS)
             self.zrow = b.add_buffer("zrow", 2 * ROW_WORDS)

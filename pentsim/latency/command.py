@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import argparse
 
+from pentsim.inputs import add_cpu_argument
 from pentsim.isa.mnemonics import FAMILY
 from pentsim.latency import instlat
 from pentsim.latency.bench import bench_for, measure
 from pentsim.latency.forms import parse_form, table_forms
 from pentsim.masm.errors import PentsimError
 from pentsim.timing import Options
-from pentsim.timing.cpu import CPUS
 
 
 def add_parser(commands) -> None:
@@ -25,8 +25,7 @@ def add_parser(commands) -> None:
     p.add_argument("forms", nargs="*", metavar="FORM", help="instruction forms to time")
     p.add_argument("--all", action="store_true",
                    help="every form of the instruction table (about 800; a few minutes)")
-    p.add_argument("--cpu", choices=sorted(CPUS), default="p55c",
-                   help="the CPU description to time on (default p55c)")
+    add_cpu_argument(p)
     p.add_argument("--compare", metavar="FILE",
                    help="time every line of an InstLatX86 file and print model against "
                         "measured (about a minute)")

@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from pentsim.inputs import add_input_arguments, workload_from_args
+from pentsim.inputs import add_cpu_argument, add_input_arguments, workload_from_args
 from pentsim.masm.errors import PentsimError
 from pentsim.report.diff import assemble_pair, diff_json, diff_listings, diff_text
 from pentsim.report.html import diff_page
@@ -28,8 +28,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("b", metavar="B.asm", help="the listing to compare with it")
     add_input_arguments(p)
     p.add_argument("--warm", action="store_true", help="compare second calls")
-    p.add_argument("--cpu", choices=("p55c", "p54c"), default="p55c",
-                   help="P55C (default) or P54C")
+    add_cpu_argument(p)
     p.add_argument("--model", choices=sorted(MODELS), default="full",
                    help="timing model (default full)")
     p.add_argument("--json", action="store_true", help="print the pentsim.diff/1 JSON")

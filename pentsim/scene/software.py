@@ -88,7 +88,7 @@ class SoftwareThread:
         self.spec = spec
         self.program = program if program is not None else load_scene()
         self.machine = Machine(self.program, trace=trace)
-        for name, data in tables(FORMAT, spec.seed).symbols().items():
+        for name, data in tables(FORMAT, spec.seed).images(self.program).items():
             self.machine.write(name, data)
         self.machine.write("lightKa", np.full(4, KA_Q8, dtype=np.int16))
         self.machine.write("lightKds", np.full(4, KDS_Q8 << 4, dtype=np.int16))

@@ -13,14 +13,6 @@ from dataclasses import dataclass, field
 
 from pentsim.masm.program import Instr
 
-# Stall codes whose cause is the stalled instruction itself (its fetch, decode, memory
-# access or unit switch), as opposed to waits for earlier instructions (latency, store data,
-# AGI, FPU busy, write buffers held by earlier stores, a mispredicted branch). A report
-# region's span excludes the next instruction's own stalls and includes its waits
-# (`pentsim.report.data`).
-OWN_REASONS = frozenset({"I-cache miss", "prefix decode", "decode", "misaligned",
-                         "D-cache miss", "bank conflict", "transition"})
-
 # The rules (`pentsim.timing.options.RULES`) that can cause a stall with each reason code,
 # so that a report can name and cite the rule behind a stall. Most codes have one rule; a
 # decode stall names the rule that was last to delay the decoder, and "latency" is either an
@@ -40,6 +32,14 @@ STALL_RULES: dict[str, tuple[str, ...]] = {
     "write buffers full": ("write_buffers",),
     "bank conflict": ("imperfect.bank",),
 }
+
+# Stall codes whose cause is the stalled instruction itself (its fetch, decode, memory
+# access or unit switch), as opposed to waits for earlier instructions (latency, store data,
+# AGI, FPU busy, write buffers held by earlier stores, a mispredicted branch). A report
+# region's span excludes the next instruction's own stalls and includes its waits
+# (`pentsim.report.data`).
+OWN_REASONS = frozenset({"I-cache miss", "prefix decode", "decode", "misaligned",
+                         "D-cache miss", "bank conflict", "transition"})
 
 
 @dataclass(frozen=True, slots=True)

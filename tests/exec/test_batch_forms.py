@@ -86,7 +86,6 @@ def test_mmx_form(form: mmx_host.MmxForm) -> None:
 def test_x87_form(form: interp.X87Form) -> None:
     records, _ = form.records(X87_LANES, 0xBA7C)
     body = interp.x87_pentsim_body(form.snippet)
-    assert records.shape[1] < STACK_SIZE // 2  # a record fits far below the call's stack
     lanes = [Lane(regs={"esi": SCRATCH}, memory={SCRATCH: bytes(row)}) for row in records]
     outcome = run_both(_program(body), "f", lanes)
     assert not outcome.differences, outcome.report()

@@ -106,9 +106,10 @@ def _listing_calls(entry: str, cases: int = 2):
 
 
 @pytest.mark.parametrize("cpu", ["p55c", "p54c"])
-@pytest.mark.parametrize("entry", sorted(LISTINGS))
-def test_listing_reports_are_the_same_with_and_without_memo(entry, cpu):
-    for program, memory, args, regs in _listing_calls(entry):
+@pytest.mark.parametrize("label", sorted(LISTINGS))
+def test_listing_reports_are_the_same_with_and_without_memo(label, cpu):
+    entry = label.split()[0]  # "zbuf_part2 (tuned)": the entry of another listing's copy
+    for program, memory, args, regs in _listing_calls(label):
         for warm in (False, True):
             got = []
             for memo in (False, True):
@@ -120,7 +121,7 @@ def test_listing_reports_are_the_same_with_and_without_memo(entry, cpu):
                     assert cpu == "p54c" and "no MMX" in str(e)
                     return
                 got.append((rows(timeline), report(timeline, warm)))
-            assert got[0] == got[1], f"{entry} {cpu} warm={warm}"
+            assert got[0] == got[1], f"{label} {cpu} warm={warm}"
 
 
 # ---- every texture pass ------------------------------------------------------------------
