@@ -28,7 +28,7 @@ from pentsim.kernels.harness import KernelMachine, load_kernels
 from pentsim.kernels.scene import MAX_SIZE, Scene
 from pentsim.masm.errors import PentsimError
 from pentsim.reference import textures
-from pentsim.render import image, lighting, sampling
+from pentsim.render import accuracy, image, lighting, sampling
 from pentsim.render.metrics import compare
 
 MAX_OCTAVES = 10
@@ -194,11 +194,12 @@ def _ideal(scene: Scene, effect: int | None) -> np.ndarray:
 def run(args: argparse.Namespace) -> int:
     scene = scene_from_args(args)
     kernels = getattr(args, "kernels", registry.DEFAULT_KERNELS)
-    timed = sampling.report_machine(args, scene, load_kernels(kernels))  # None: no report
+    timed = accuracy.report_machine(args, scene, load_kernels(kernels))  # None: no report
     effect = None if args.lighting == "none" else int(args.lighting)
     label = f"pentsim render {scene.texture} {scene.width}x{scene.height}"
     out = args.out or f"{scene.texture}.png"
-    done = render(scene, effect, args.reference, Progress(label), timed,
+    done = render(scene, effect, args.reference, Progress(label),
+                  accuracy.drawing_machine(timed),
                   getattr(args, "engine", "batched"), kernels)
     image.write_png(out, image.to_rgb888(done.pixels, scene.fmt))
     n = scene.width * scene.height
@@ -220,7 +221,7 @@ def run(args: argparse.Namespace) -> int:
         if against is None:
             raise PentsimError("--diff needs a reference (--reference exact, ideal or both)")
         image.write_png(args.diff, image.difference(done.pixels, against, scene.fmt))
-    sampling.report_render(timed)
+    accuracy.report_render(timed)
     return status
 
 

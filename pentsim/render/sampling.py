@@ -1,11 +1,13 @@
 """Time a render's scanlines on the P55C model: every one, or every K-th and extrapolate.
 
 Why sample: running a render's asm costs about 0.6 µs per simulated instruction, recording
-its Trace about 0.7 µs more, and the full P55C model about 3 µs more, so timing a long
-render costs seven times what drawing it does. A texture's scanlines cost nearly the same
-(the same loops over the same tables; only the lattice cells and, with a Z-buffer, the end
-pixels differ), so timing every K-th scanline and scaling up gives nearly the same total for
-1/K of the model's time.
+its Trace about 0.7 µs more, and the full P55C model about 3 µs more unmemoized (a fraction
+of that memoized, `pentsim.timing.memo`), so timing a long render costs several times what
+drawing it does. (`--error E`, `pentsim.render.accuracy`, chooses the scanlines for an
+asked accuracy instead of a fixed K, and traces only those.) A texture's scanlines cost
+nearly the same (the same loops over the same tables; only the lattice cells and, with a
+Z-buffer, the end pixels differ), so timing every K-th scanline and scaling up gives nearly
+the same total for 1/K of the model's time.
 
 What the model remembers between scanlines matters: timed alone, every K-th scanline finds
 the data cache holding the table lines of a scanline K rows back, not those of the row just
@@ -143,7 +145,7 @@ class TimedKernelMachine(KernelMachine):
         self.rates = sorted({int(k) for k in rates} | ({1} if check else set()))
         self.check = check
         self.model_name, self.options = model, options
-        self.machine = _traced_twin(self.machine)
+        self.machine = traced_twin(self.machine)
         self.rows: list[RowTiming] = []
         self._models: dict[int, object] = {}
         self._row: RowTiming | None = None
@@ -233,7 +235,7 @@ def warm_accesses(model: object, accesses: Iterable[tuple[int, int, bool]]) -> N
             read(address, size)
 
 
-def _traced_twin(machine: Machine) -> Machine:
+def traced_twin(machine: Machine) -> Machine:
     """A Machine with a Trace over the same program, holding a copy of every region (the
     tables and buffers KernelMachine mapped), at the same addresses."""
     twin = Machine(machine.program, trace=True)
@@ -319,9 +321,16 @@ def add_report_options(parser: argparse.ArgumentParser) -> None:
                    help="time only scanlines 0, K, 2K, ... and extrapolate (implies "
                         f"--report); the error is measured too for renders up to "
                         f"{AUTO_CHECK_PIXELS:,} pixels")
+    g.add_argument("--error", metavar="E",
+                   help="time only as many scanlines, chosen by stratum, as keep the "
+                        "estimate within E (e.g. 1%%) at 99%% confidence, and print its "
+                        "bound (implies --report); the error is measured too for renders "
+                        f"up to {AUTO_CHECK_PIXELS:,} pixels")
+    g.add_argument("--no-memo", action="store_true",
+                   help="time without memoization (the same clocks, slower: to compare)")
     g.add_argument("--check-sample", action="store_true",
-                   help="with --sample, also time every scanline and print the estimate's "
-                        "measured error, whatever the size")
+                   help="with --sample or --error, also time every scanline and print the "
+                        "estimate's measured error, whatever the size")
 
 
 def parse_sample(text: str | None) -> int | None:
@@ -344,7 +353,12 @@ def report_machine(args: argparse.Namespace, scene: Scene,
         return None
     k = k or 1
     check = check or (k > 1 and scene.width * scene.height <= AUTO_CHECK_PIXELS)
-    return TimedKernelMachine(scene.fmt, program, (k,), check=check)
+    return TimedKernelMachine(scene.fmt, program, (k,), check=check, options=options(args))
+
+
+def options(args: argparse.Namespace) -> Options:
+    """The timing options `pentsim render` asks for (--no-memo)."""
+    return Options(memo=not getattr(args, "no_memo", False))
 
 
 def report_text(machine: TimedKernelMachine) -> str:
@@ -390,5 +404,5 @@ def report_render(machine: TimedKernelMachine | None, out: TextIO | None = None)
 
 __all__ = ["AUTO_CHECK_PIXELS", "Estimate", "RowTiming", "TimedKernelMachine",
            "add_report_options", "chart_points", "error_points", "extrapolate",
-           "parse_sample", "points_from_costs", "report_machine", "report_render",
+           "options", "parse_sample", "points_from_costs", "report_machine", "report_render",
            "report_text", "sample_sweep", "warm_accesses", "warm_data_cache"]
