@@ -8,7 +8,8 @@ on or off in each lane (tests/kernels/test_unicorn.py), and the method variants 
 variants.asm (tests/kernels/test_variants.py). Lanes of one batch therefore take different
 trip counts and branches, and the x87 code (fast_ftol, c_ftol, the division passes, the
 scene's set-up) runs lane by lane inside otherwise vectorised calls. The scene of
-scene.asm (tests/scene/test_scene_unicorn.py) runs its passes, set-up and lighting.
+scene.asm and first/scene.asm (tests/scene/test_scene_unicorn.py) runs its passes (over
+both kernel sets), set-up and lighting.
 """
 
 from __future__ import annotations
@@ -79,9 +80,10 @@ def _scene_memory(rng, program, records: bytes) -> dict:
     return scene_inputs._memory(rng, program) | {scene_inputs.RECORDS: records}
 
 
+@pytest.mark.parametrize("kernels", sorted(KERNEL_SETS))
 @pytest.mark.parametrize("entry", ["marbleScenePassMMX", "woodScenePassMMX"])
-def test_scene_pass(entry: str) -> None:
-    program = load_scene()
+def test_scene_pass(entry: str, kernels: str) -> None:
+    program = load_scene(kernels)
     layout = RecordLayout.of(program)
 
     def make(rng):
@@ -120,4 +122,5 @@ def test_every_runnable_listing_is_run() -> None:
     assert set(listings.COVERED_ELSEWHERE) == {"asm/kernels/passes.asm",
                                                "asm/kernels/first/passes.asm",
                                                "asm/kernels/variants/variants.asm",
-                                               "asm/kernels/scene.asm"}
+                                               "asm/kernels/scene.asm",
+                                               "asm/kernels/first/scene.asm"}

@@ -100,7 +100,8 @@ LISTINGS = {
 COVERED_ELSEWHERE = {"asm/kernels/passes.asm": "tests/kernels/test_unicorn.py",
                      "asm/kernels/first/passes.asm": "tests/kernels/test_unicorn.py",
                      "asm/kernels/variants/variants.asm": "tests/kernels/test_variants.py",
-                     "asm/kernels/scene.asm": "tests/scene/test_scene_unicorn.py"}
+                     "asm/kernels/scene.asm": "tests/scene/test_scene_unicorn.py",
+                     "asm/kernels/first/scene.asm": "tests/scene/test_scene_unicorn.py"}
 
 
 def _ends(path: Path, seen: tuple[Path, ...] = ()) -> bool:

@@ -1,6 +1,8 @@
 """scene.asm under unicorn (32-bit mode) agrees with pentsim: registers, MMX registers,
 every data segment and the stack after each call of sceneSetup, SIMD_Light and the two
-scene passes (which run all of passes.asm's perspective path and the Z-buffer template).
+scene passes (which run all of passes.asm's perspective path and the Z-buffer template),
+the passes over both kernel sets (scene.asm and first/scene.asm: the same
+scene_thread.inc over the tuned and the first-written passes.asm).
 
 The span record, the screen and the Z-buffer row live at the bottom of the stack region,
 which both machines map, so the comparison of the stack covers them. Inputs stay in each
@@ -16,9 +18,10 @@ import pytest
 
 from pentsim.exec.machine import STACK_SIZE, STACK_TOP
 from pentsim.isa.registers import GPR32
+from pentsim.kernels.registry import KERNEL_SETS
 from pentsim.kernels.tables import tables
 from pentsim.reference.scene import KA_Q8, KDS_Q8
-from pentsim.scene.software import RecordLayout
+from pentsim.scene.software import RecordLayout, load_scene
 from tests.oracle.jit import IS_X86_64, SKIP_REASON
 from tests.oracle.unicorn_run import assert_agrees_with_unicorn
 
@@ -65,8 +68,10 @@ def _record(rng, layout: RecordLayout) -> bytes:
     return rec.tobytes()
 
 
+@pytest.mark.parametrize("kernels", sorted(KERNEL_SETS))
 @pytest.mark.parametrize("entry", ["marbleScenePassMMX", "woodScenePassMMX"])
-def test_scene_pass_agrees_with_unicorn(program, entry):
+def test_scene_pass_agrees_with_unicorn(kernels, entry):
+    program = load_scene(kernels)
     layout = RecordLayout.of(program)
     rng = np.random.default_rng(sum(map(ord, entry)))
     for case in range(CASES):
