@@ -7,17 +7,19 @@ fast_ftol conversions and the scene passes); the hardware thread's floor and sky
 1/30 s (the "30-60 frames per second required by future 3D applications"), so a 30 fps
 frame has 233e6 / 30 = 7.77 M clocks, of which the procedural object takes its share.
 
-How the clocks are estimated (`SoftwareTimer`): every call runs with a Trace. One full
-P55C model (`pentsim.timing`, cold caches and an empty BTB at the first call, then
-carrying its caches and predictor from call to call and frame to frame, as an animation
-loop would) times every set-up call and every K-th scene-pass call (K = `--sample`);
-the other pass calls replay their memory accesses into its data cache
-(`pentsim.render.sampling.warm_data_cache`) so the next timed one sees the data cache a
-full timing would have there. A frame's estimate is its timed calls' clocks plus its
-untimed calls' instructions (known exactly: every call runs) times the clocks per
-instruction of its timed pass calls (the run's first, cold call excluded when others
-exist). With K = 1 every call is timed and the estimate is the model's measurement. The
-error of K > 1 is measured by a second model that times every call of the first
+How the clocks are estimated (`SoftwareTimer`): every call the model times runs with a
+Trace (the batched engine runs the others without one and hands over their memory
+accesses). One full P55C model (`pentsim.timing`, memoized unless `Options.memo` is off:
+the same clocks, `pentsim.timing.memo`; cold caches and an empty BTB at the first call,
+then carrying its caches and predictor from call to call and frame to frame, as an
+animation loop would) times every set-up call and every K-th scene-pass call (K =
+`--sample`); the other pass calls replay their memory accesses into its data cache
+(`pentsim.render.sampling.warm_data_cache`, `warm_accesses`) so the next timed one sees
+the data cache a full timing would have there. A frame's estimate is its timed calls'
+clocks plus its untimed calls' instructions (known exactly: every call runs) times the
+clocks per instruction of its timed pass calls (the run's first, cold call excluded when
+others exist). With K = 1 every call is timed and the estimate is the model's measurement.
+The error of K > 1 is measured by a second model that times every call of the first
 `check_frames` frames (`pentsim scene` checks the first frame, or all with
 --check-sample); on the frames it checks it costs what the sampling saves.
 
@@ -259,6 +261,7 @@ class Budget:
     frames: tuple[FrameCost, ...]
     k: int
     mhz: float = ARTICLE_MHZ
+    memo: bool = True  # the full model memoized (`pentsim.timing.memo`: the same clocks)
 
     @property
     def clocks(self) -> np.ndarray:
@@ -353,13 +356,16 @@ class RuleTable:
         return octave, texture
 
 
-def how_timed(k: int) -> str:
-    """One line that says how the clocks were obtained."""
+def how_timed(k: int, memo: bool = True) -> str:
+    """One line that says how the clocks were obtained: which calls were timed, and
+    whether the full model was memoized."""
+    model = ("P55C full model, memoized (blocks replayed from their pipeline state: the "
+             "same clocks)" if memo else "P55C full model, not memoized")
     if k == 1:
-        return ("P55C full model, every call timed (the run's first call cold, then "
-                "caches and BTB carried over)")
-    return (f"P55C full model, every set-up call and 1 in {k} scene-pass calls timed, the "
-            "others warming its data cache and scaled by instructions")
+        return (f"{model}; every call timed (the run's first call cold, then caches and BTB "
+                "carried over)")
+    return (f"{model}; every set-up call and 1 in {k} scene-pass calls timed, the others "
+            "warming its data cache and scaled by instructions")
 
 
 def routine_labels(colour_routine: str, effect: int) -> list[str]:

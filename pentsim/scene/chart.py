@@ -29,9 +29,10 @@ The answer for a curve is the largest size on the grid whose slowest frame fits 
 (and 1/60 s) at 233 MHz: 7.77 M (3.88 M) clocks of the software thread. Screen 640x480
 by default, the article's resolution; the texture is drawn as `pentsim scene` draws it
 (perspective pass, lighting effect #1, Z-buffer; the batched engine, whose clocks are the
-scalar engine's). The curves are the tuned kernels'; the (texture, octaves) in FIRST get a
-second curve, calibrated the same way on the kernels as first written
-(asm/kernels/first/scene.asm): what the tuning bought. Deterministic.
+scalar engine's). The curves are over one kernel set (`--kernels`, the tuned kernels by
+default); the (texture, octaves) in COMPARE (`--compare`) get a second curve, calibrated
+the same way over the other set (by default marble with 3 octaves over the kernels as
+first written, asm/kernels/first/scene.asm: what the tuning bought). Deterministic.
 """
 
 from __future__ import annotations
@@ -73,7 +74,7 @@ CALIBRATION_POSES = (1,)
 CALIBRATION_K = 4
 CHECKS = (("marble", 3, 48), ("marble", 3, 128), ("marble", 3, 304), ("wood", 3, 48),
           ("wood", 3, 128))
-FIRST = (("marble", 3),)  # curves also drawn with the kernels as first written
+COMPARE = (("marble", 3),)  # curves also drawn over the other kernel set
 CSV_NAME, PNG_NAME = "scene_chart.csv", "scene_chart.png"
 CSV_COLUMNS = ("kind", "texture", "octaves", "kernels", "object_size", "pose", "spans",
                "pixels",
@@ -146,8 +147,8 @@ def draw_and_time(spec: geometry.SceneSpec, poses: Sequence[int], k: int,
     out = Drawn()
     for pose in poses:
         if progress is not None:
-            progress(f"{spec.texture}, {spec.octaves} octaves, {spec.object_size} px, "
-                     f"pose {pose}" + (f", {kernels} kernels" if kernels != "tuned" else ""))
+            progress(f"{spec.texture}, {spec.octaves} octave{'s' * (spec.octaves > 1)}, "
+                     f"{spec.object_size} px, pose {pose}, {kernels} kernels")
         work = geometry.frame(spec, pose, cam)
         screen, zbuf = (a.copy() for a in background)
         drawn, _ = thread.draw(work, screen, zbuf, timer)
@@ -192,6 +193,7 @@ class Check:
     pixels: int
     predicted: int
     measured: int
+    kernels: str = registry.DEFAULT_KERNELS
 
     @property
     def error_pct(self) -> float:
@@ -222,10 +224,13 @@ def chart_scene(out: Path, size: tuple[int, int] = SIZE, textures: Sequence[str]
                 octaves: Sequence[int] = OCTAVES, sizes: Sequence[int] | None = None,
                 poses: int = POSES, calibration: Sequence[int] | None = None,
                 checks: Sequence[tuple[str, int, int]] | None = None,
-                progress: Progress | None = None) -> tuple[Path, Path, SceneChart]:
-    """Calibrate, predict and check every curve; write the CSV and the PNG in `out`.
-    `calibration` and `checks` default to CALIBRATION_SIZES and CHECKS (a check runs if
-    its curve is drawn and its size fits)."""
+                progress: Progress | None = None, kernels: str = registry.DEFAULT_KERNELS,
+                compare: Sequence[tuple[str, int]] = COMPARE
+                ) -> tuple[Path, Path, SceneChart]:
+    """Calibrate, predict and check every curve over the kernel set `kernels`, and the
+    `compare` (texture, octaves) over the other set too; write the CSV and the PNG in
+    `out`. `calibration` and `checks` default to CALIBRATION_SIZES and CHECKS (a check
+    runs if its curve is drawn over `kernels` and its size fits)."""
     width, height = size
     calibration = calibration or CALIBRATION_SIZES
     checks_asked = CHECKS if checks is None else checks
@@ -236,21 +241,21 @@ def chart_scene(out: Path, size: tuple[int, int] = SIZE, textures: Sequence[str]
     for texture in textures:
         frames = _geometry(width, height, grid, texture, poses)
         for n_oct in octaves:
-            sets = [registry.DEFAULT_KERNELS] + ["first"] * ((texture, n_oct) in FIRST)
-            for kernels in sets:
+            sets = [kernels] + [other_kernels(kernels)] * ((texture, n_oct) in compare)
+            for kset in sets:
                 calls: list[CallCost] = []
                 for cal in calibration:
                     spec = geometry.SceneSpec(width=width, height=height, frames=poses,
                                               object_size=cal, texture=texture,
                                               octaves=n_oct, lighting=LIGHTING)
                     drawn = draw_and_time(spec, CALIBRATION_POSES, CALIBRATION_K, progress,
-                                          kernels)
+                                          kset)
                     calls += drawn.calls
                     mismatches += drawn.mismatches
-                curve = _curve(texture, n_oct, kernels, frames, fit(calls))
+                curve = _curve(texture, n_oct, kset, frames, fit(calls))
                 curves.append(curve)
-                if kernels != registry.DEFAULT_KERNELS:
-                    continue  # the checks are the tuned curves'
+                if kset != kernels:
+                    continue  # the checks are the main set's curves'
                 for cs in (s for t, o, s in checks_asked if (t, o) == (texture, n_oct)):
                     if cs <= largest:
                         check, bad = _check(curve, width, height, cs, poses, progress)
@@ -265,6 +270,11 @@ def chart_scene(out: Path, size: tuple[int, int] = SIZE, textures: Sequence[str]
     except OSError as e:
         raise PentsimError(f"cannot write in {out}: {e.strerror}") from None
     return png_path, csv_path, chart
+
+
+def other_kernels(kernels: str) -> str:
+    """The kernel set a comparison curve is drawn over: the one that is not `kernels`."""
+    return next(k for k in registry.KERNEL_SETS if k != kernels)
 
 
 def _curve(texture: str, n_oct: int, kernels: str, frames: dict[int, list[geometry.Frame]],
@@ -289,10 +299,10 @@ def _check(curve: Curve, width: int, height: int, size: int, poses: int,
     cam = geometry.camera(spec)
     predicted = [curve.model.frame_clocks(geometry.frame(spec, p, cam)) for p in range(poses)]
     pose = int(np.argmax(predicted))
-    drawn = draw_and_time(spec, (pose,), 1, progress)
+    drawn = draw_and_time(spec, (pose,), 1, progress, curve.kernels)
     timed = drawn.frames[0]
     return Check(curve.texture, curve.octaves, size, pose, timed.pixels,
-                 round(predicted[pose]), timed.clocks), drawn.mismatches
+                 round(predicted[pose]), timed.clocks, curve.kernels), drawn.mismatches
 
 
 def write_csv(chart: SceneChart, path: Path) -> None:
@@ -325,7 +335,7 @@ def write_csv(chart: SceneChart, path: Path) -> None:
                           + f"; set-up = {m.setup[0]:.1f} + {m.setup[1]:.1f} records"})
         for k in chart.checks:
             out.writerow({"kind": "check", "texture": k.texture, "octaves": k.octaves,
-                          "kernels": registry.DEFAULT_KERNELS, "object_size": k.size,
+                          "kernels": k.kernels, "object_size": k.size,
                           "pose": k.pose, "pixels": k.pixels, "clocks": k.predicted,
                           "measured_clocks": k.measured, "error_pct": f"{k.error_pct:.2f}",
                           "note": "prediction vs every call timed"})
@@ -392,7 +402,8 @@ def _command(args: argparse.Namespace) -> int:
     png, csv_path, chart = chart_scene(Path(args.out), parse_size(args.size),
                                        _textures(args.textures), _octaves(args.octaves),
                                        poses=_whole(args.poses, "--poses", 1, 360),
-                                       progress=progress)
+                                       progress=progress, kernels=args.kernels,
+                                       compare=_compare(args.compare))
     print(answers_text(chart))
     print(f"wrote {png}")
     print(f"wrote {csv_path} (the data the chart is drawn from)")
@@ -418,6 +429,22 @@ def _octaves(text: str) -> tuple[int, ...]:
         raise PentsimError(f"--octaves {text!r}: a comma-separated list of octave counts "
                            f"1..{MAX_OCTAVES}")
     return tuple(int(p) for p in parts)
+
+
+def _compare(text: str) -> tuple[tuple[str, int], ...]:
+    """--compare: "none", or a comma-separated list of TEXTURE:OCTAVES."""
+    if text.strip().lower() == "none":
+        return ()
+    out = []
+    for part in (t.strip().lower() for t in text.split(",") if t.strip()):
+        texture, _, octaves = part.partition(":")
+        if texture not in TEXTURES or not octaves.isdigit() or \
+                not 1 <= int(octaves) <= MAX_OCTAVES:
+            raise PentsimError(f"--compare {text!r}: none, or a comma-separated list of "
+                               f"TEXTURE:OCTAVES ({', '.join(TEXTURES)}; 1..{MAX_OCTAVES} "
+                               "octaves), e.g. marble:3")
+        out.append((texture, int(octaves)))
+    return tuple(out)
 
 
 def _whole(text: str, option: str, low: int, high: int) -> int:
@@ -448,5 +475,13 @@ def add_scene_chart_parser(charts: argparse._SubParsersAction) -> argparse.Argum
                    help=f"octave counts to draw (default {','.join(map(str, OCTAVES))})")
     p.add_argument("--poses", default=str(POSES), metavar="N",
                    help=f"poses of the turn per size; a point is the slowest (default {POSES})")
+    p.add_argument("--kernels", default=registry.DEFAULT_KERNELS,
+                   choices=tuple(registry.KERNEL_SETS),
+                   help="the kernel set of the curves and checks: tuned (default) or first "
+                        "(as first written)")
+    default = ",".join(f"{t}:{o}" for t, o in COMPARE)
+    p.add_argument("--compare", default=default, metavar="LIST",
+                   help="TEXTURE:OCTAVES curves drawn over the other kernel set too, or "
+                        f"none (default {default}: what the tuning bought)")
     p.set_defaults(handler=_command)
     return p

@@ -41,6 +41,7 @@ from pentsim.scene.budget import (
     routine_labels,
 )
 from pentsim.scene.software import SoftwareThread, load_scene
+from pentsim.timing import Options
 
 EXIT_MISMATCH = 1
 DEFAULT_SAMPLE = 8
@@ -107,6 +108,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="the texture kernels under the scene's thread: tuned (default, "
                         "asm/kernels/scene.asm) or first (as first written, "
                         "asm/kernels/first/scene.asm); the same pixels, other clocks")
+    p.add_argument("--no-memo", action="store_true",
+                   help="time without memoization (the same clocks, slower: to compare)")
     p.set_defaults(handler=run)
     return p
 
@@ -210,15 +213,18 @@ class SceneRun:
 def render_scene(spec: geometry.SceneSpec, k: int = DEFAULT_SAMPLE, check_frames: int = 1,
                  rule: bool = False, mhz: float = ARTICLE_MHZ,
                  progress: FrameProgress | None = None, engine: str = "batched",
-                 kernels: str = registry.DEFAULT_KERNELS) -> SceneRun:
+                 kernels: str = registry.DEFAULT_KERNELS,
+                 options: Options | None = None) -> SceneRun:
     """Draw every frame with the asm (`engine`, the kernel set `kernels`), time it (1 in k
-    pass calls; every call of the first `check_frames` frames too, to measure the error),
-    and compare it with the twin."""
+    pass calls; every call of the first `check_frames` frames too, to measure the error;
+    the timing `options`, memoized by default), and compare it with the twin."""
+    options = options or Options()
     cam = geometry.camera(spec)
     background = hardware.draw(cam, geometry.object_centre(spec, cam))
     thread = software_thread(spec, engine, load_scene(kernels), trace=True)
-    timer = SoftwareTimer(thread.program, k, check_frames)
-    rules = RuleTable(SoftwareThread(spec, thread.program, trace=True)) if rule else None
+    timer = SoftwareTimer(thread.program, k, check_frames, options)
+    rules = RuleTable(SoftwareThread(spec, thread.program, trace=True), options) if rule \
+        else None
     frames, mismatches, rule_rows, pixels = [], [], [], []
     start = time.perf_counter()
     for index in range(spec.frames):
@@ -240,7 +246,8 @@ def render_scene(spec: geometry.SceneSpec, k: int = DEFAULT_SAMPLE, check_frames
             progress.frame_done(index)
     if progress is not None:
         progress.close()
-    return SceneRun(spec, frames, mismatches, Budget(tuple(timer.frames), k, mhz),
+    return SceneRun(spec, frames, mismatches,
+                    Budget(tuple(timer.frames), k, mhz, options.memo),
                     rule_rows if rule else None, thread.steps,
                     time.perf_counter() - start, pixels, engine, kernels)
 
@@ -254,7 +261,8 @@ def run(args: argparse.Namespace) -> int:
     check = spec.frames if every else 1
     label = f"pentsim scene {spec.texture} {spec.width}x{spec.height}"
     done = render_scene(spec, k, check, args.report, mhz,
-                        FrameProgress(label, spec.frames), args.engine, args.kernels)
+                        FrameProgress(label, spec.frames), args.engine, args.kernels,
+                        Options(memo=not args.no_memo))
     animation.write(args.out, [to_rgb888(f, "565") for f in done.frames], args.sheet)
     print(summary_text(done, args.out))
     if args.report:
@@ -296,7 +304,7 @@ def summary_text(done: SceneRun, out: str) -> str:
              f"{ARTICLE_MHZ} MHz Pentium MMX at 30-60 fps",
              f"  ({ARTICLE_MHZ / 30:.2f} M clocks per 30 fps frame, {ARTICLE_MHZ / 60:.2f} M "
              "per 60 fps frame; the floor and sky are the 3-D card's and not counted)",
-             f"  how: {how_timed(b.k)}"]
+             f"  how: {how_timed(b.k, b.memo)}"]
     if b.k > 1:
         checked = b.checked
         which = "every frame" if len(checked) == len(b.frames) else \

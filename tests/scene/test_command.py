@@ -4,12 +4,18 @@ report, and user errors (exit 2, a message, no traceback)."""
 from __future__ import annotations
 
 import csv
+import functools
 
+import numpy as np
 import pytest
 from PIL import Image
 
 from pentsim.cli import main
 from pentsim.scene import chart
+from pentsim.scene.command import SceneRun, render_scene
+from pentsim.timing import Options
+
+from .scenes import small
 
 TINY = ["--frames", "2", "--size", "48x36", "--object-size", "26", "--octaves", "2"]
 
@@ -66,11 +72,62 @@ def test_scene_user_errors(capsys, argv, message):
 
 @pytest.mark.parametrize("argv, message", [
     (["--textures", "brick"], "--textures"), (["--octaves", "0"], "--octaves"),
-    (["--poses", "x"], "--poses")])
+    (["--poses", "x"], "--poses"), (["--compare", "marble:0"], "--compare"),
+    (["--compare", "brick:3"], "TEXTURE:OCTAVES")])
 def test_chart_scene_user_errors(capsys, argv, message):
     assert main(["chart", "scene", *argv]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+# ---- engines, kernel sets, memoization -----------------------------------------------------
+SPEC = small(frames=2, lighting=2)  # two frames, 1 in 2 pass calls timed, frame 0 checked
+
+
+@functools.cache
+def _run(engine: str = "batched", kernels: str = "tuned", memo: bool = True) -> SceneRun:
+    return render_scene(SPEC, 2, 1, engine=engine, kernels=kernels,
+                        options=Options(memo=memo))
+
+
+def _clocks(done: SceneRun) -> list[tuple]:
+    return [(f.clocks, f.measured, f.routines().round(6).tolist())
+            for f in done.budget.frames]
+
+
+@pytest.mark.parametrize("other", [{"engine": "scalar"}, {"memo": False}])
+def test_the_same_frames_and_clocks_on_either_engine_and_unmemoized(other):
+    """`pentsim scene --engine scalar` and `--no-memo` draw the pixels of the default
+    (batched, memoized) run and give it the same clocks, frame by frame: the estimate,
+    the checked frame's every-call timing and the clocks by routine."""
+    base, done = _run(), _run(**other)
+    assert all(np.array_equal(a, b) for a, b in zip(base.frames, done.frames, strict=True))
+    assert _clocks(done) == _clocks(base)
+    assert base.budget.frames[0].measured is not None  # the check ran
+    assert done.steps == base.steps and not any(done.mismatches)
+
+
+def test_the_kernel_sets_draw_the_same_frames_at_other_clocks():
+    """`--kernels first`: the same pixels (both match the twin), more clocks in every
+    frame than the tuned kernels (the tuning removed prefixes and MOVZX from the loops)."""
+    tuned, first = _run(), _run(kernels="first")
+    assert not any(tuned.mismatches) and not any(first.mismatches)
+    assert all(np.array_equal(a, b) for a, b in zip(tuned.frames, first.frames, strict=True))
+    assert all(f.clocks > t.clocks for t, f in zip(tuned.budget.frames, first.budget.frames,
+                                                   strict=True))
+    assert (first.kernels, tuned.kernels) == ("first", "tuned")
+
+
+def test_the_summary_says_how_the_clocks_were_obtained(tmp_path, capsys):
+    assert main(["scene", *TINY, "--out", str(tmp_path / "s.gif"), "--engine", "scalar",
+                 "--kernels", "first", "--no-memo"]) == 0
+    text = capsys.readouterr().out
+    assert "software thread (first kernels)" in text and "on the scalar engine" in text
+    assert "P55C full model, not memoized; every set-up call and 1 in 8" in text
+    assert main(["scene", *TINY, "--out", str(tmp_path / "s.gif")]) == 0
+    text = capsys.readouterr().out
+    assert "(tuned kernels)" in text and "on the batched engine" in text
+    assert "P55C full model, memoized" in text and "error of the estimate: " in text
 
 
 def test_chart_scene_writes_its_answers(tmp_path, monkeypatch, capsys):
@@ -104,3 +161,4 @@ def test_chart_scene_writes_its_answers(tmp_path, monkeypatch, capsys):
     answers = [r for r in rows if r["kind"] == "answer"]
     assert len(answers) == 6 and all(r["object_size"] for r in answers)
     assert "marble, 3 octaves, as first written" in text
+    assert {r["kernels"] for r in rows if r["kind"] == "check"} == {"tuned"}
