@@ -155,10 +155,11 @@ class FrameProgress:
     """Frames done and the time left, on stderr: one line redrawn as the spans of a frame
     are drawn on a terminal, a line per frame otherwise (logs)."""
 
-    def __init__(self, label: str, frames: int, stream: TextIO = sys.stderr):
-        self.label, self.frames, self.stream = label, frames, stream
+    def __init__(self, label: str, frames: int, stream: TextIO | None = None):
+        self.label, self.frames = label, frames
+        self.stream = stream if stream is not None else sys.stderr  # as it is now
         self.start = time.perf_counter()
-        self.terminal = stream.isatty()
+        self.terminal = self.stream.isatty()
         self.shown = ""
 
     def _text(self, frame: int, fraction: float) -> str:
