@@ -72,7 +72,7 @@ POSES = 12
 CALIBRATION_SIZES = (64, 160)
 CALIBRATION_POSES = (1,)
 CALIBRATION_K = 4
-CHECKS = (("marble", 3, 48), ("marble", 3, 128), ("marble", 3, 304), ("wood", 3, 48),
+CHECKS = (("marble", 3, 48), ("marble", 3, 128), ("marble", 3, 352), ("wood", 3, 48),
           ("wood", 3, 128))
 COMPARE = (("marble", 3),)  # curves also drawn over the other kernel set
 CSV_NAME, PNG_NAME = "scene_chart.csv", "scene_chart.png"
@@ -330,7 +330,7 @@ def write_csv(chart: SceneChart, path: Path) -> None:
             terms = zip(m.span, ("", "groups", "end px", "[end px]", "[empty]"), strict=True)
             out.writerow({**curve, "kind": "model", "spans": m.samples,
                           "error_pct": f"{m.residual_pct:.2f}",
-                          "note": "span clocks = " + " + ".join(f"{v:.1f} {name}"
+                          "note": "span clocks = " + " + ".join(f"{v:.1f} {name}".rstrip()
                                                                  for v, name in terms)
                           + f"; set-up = {m.setup[0]:.1f} + {m.setup[1]:.1f} records"})
         for k in chart.checks:
@@ -383,9 +383,10 @@ def draw(chart: SceneChart, path: Path) -> None:
 def answers_text(chart: SceneChart) -> str:
     lines = [f"How big can a procedurally textured object be at 30 fps on a {ARTICLE_MHZ} MHz "
              f"Pentium MMX? ({chart.width}x{chart.height}, slowest pose of the turn)"]
+    width = max((len(c.label) for c in chart.curves), default=0) + 1
     for c in chart.curves:
         a30, a60 = c.answer(30), c.answer(60)
-        lines.append(f"  {c.label:<18} 30 fps: up to {a30 or '-'} px   60 fps: up to "
+        lines.append(f"  {c.label:<{width}} 30 fps: up to {a30 or '-'} px   60 fps: up to "
                      f"{a60 or '-'} px   (fit residual {c.model.residual_pct:.1f}%)")
     for k in chart.checks:
         lines.append(f"  check {k.texture}, {k.octaves} octaves, {k.size} px (pose {k.pose}): "
