@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from pentsim.exec.faults import ExecFault, Halt
+from pentsim.exec.faults import ExecFault, Halt, RanPastEnd
 from pentsim.exec.memory import Memory
 from pentsim.exec.state import TAG_EMPTY, TAG_VALID, CpuState
 from pentsim.isa import alu, f80
@@ -34,6 +34,9 @@ class Context:
         self.state = state
         self.memory = memory
         self.index_of = {i.address: i.index for i in program.instructions}
+        if program.instructions:  # a jump to a label after the last instruction runs off
+            self.index_of.setdefault(program.instructions[-1].next_address,
+                                     len(program.instructions))
         self.warned: set[int] = set()
 
     def index(self, address: int) -> int:
@@ -48,9 +51,20 @@ class Context:
 
 
 def compile_program(program: Program, state: CpuState, memory: Memory) -> list[Op]:
-    """One closure per instruction of `program`, in index order."""
+    """One closure per instruction of `program`, in index order, and one more after the
+    last: reaching it means the code ran past its end without returning (a PROC with no
+    RET, the most likely beginner mistake), which is a fault and not an IndexError."""
     ctx = Context(program, state, memory)
-    return [build(instr, ctx) for instr in program.instructions]
+    return [build(instr, ctx) for instr in program.instructions] + [_past_the_end(program)]
+
+
+def _past_the_end(program: Program) -> Op:
+    last = program.instructions[-1] if program.instructions else None
+    where = (f"{last.proc}" if last is not None and last.proc else "the code")
+
+    def past_the_end() -> int:
+        raise RanPastEnd(f"execution ran past the end of {where} (no RET?)")
+    return past_the_end
 
 
 def build(instr: Instr, ctx: Context) -> Op:

@@ -25,5 +25,9 @@ class StepLimit(ExecFault):
     """The run executed `max_steps` instructions without returning from the entry."""
 
 
+class RanPastEnd(ExecFault):
+    """Execution went past the last instruction of the code: a PROC without RET."""
+
+
 class Halt(Exception):  # noqa: N818 - control flow, not an error
     """Raised by RET when it returns to the harness: the entry procedure has finished."""

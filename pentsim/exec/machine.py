@@ -12,11 +12,12 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import groupby
 
 import numpy as np
 
 from pentsim.exec.compile import RETURN_SENTINEL, compile_program
-from pentsim.exec.faults import ExecFault, Halt, StepLimit
+from pentsim.exec.faults import ExecFault, Halt, RanPastEnd, StepLimit
 from pentsim.exec.memory import Memory, MemoryFault, TracingMemory
 from pentsim.exec.state import CpuState
 from pentsim.isa import registers
@@ -28,6 +29,8 @@ STACK_SIZE = 64 * 1024
 STACK_TOP = 0x00F00000  # the stack region is [STACK_TOP - STACK_SIZE, STACK_TOP)
 BUFFER_BASE = 0x01000000  # harness buffers are placed from here, page by page
 DEFAULT_MAX_STEPS = 50_000_000
+STACK_WINDOW = 256  # ESP this close to the bottom of the stack when a push faults: overflow
+STACK_RETURNS_SHOWN = 4  # return addresses a stack-overflow message lists, newest first
 _BRANCH_KINDS = {"jcc", "loop", "jecxz"}
 
 
@@ -322,16 +325,51 @@ class Machine:
     def _locate(self, e: ExecFault) -> ExecFault:
         """Say which instruction faulted, where it is, and what the address was near."""
         instrs = self.program.instructions
-        if 0 <= self._pc < len(instrs):
-            instr = instrs[self._pc]
+        at = self._pc if 0 <= self._pc < len(instrs) else None
+        if isinstance(e, RanPastEnd) and instrs:
+            at = len(instrs) - 1  # name the last instruction: the RET belongs after it
+            e.hint = e.hint or "a procedure ends with RET, which returns to its caller"
+        if at is not None:
+            instr = instrs[at]
             e.where = (f"{instr.loc}: {instr.text} (at {instr.address:#010x}, "
                        f"{self.program.nearest_symbol(instr.address)})")
-        if isinstance(e, MemoryFault):
+        if isinstance(e, MemoryFault) and self._overflows_stack(e):
+            e.message = self._stack_overflow()
+            e.hint = "a procedure that calls itself needs a case that returns without calling"
+        elif isinstance(e, MemoryFault):
             e.message += f" (nearest: {self.describe(e.address)})"
             if STACK_TOP <= e.address < STACK_TOP + 256 and not e.write:
                 e.hint = ("the entry reads its arguments above ESP: pass them with --arg "
                           "(cdecl, the first --arg is [esp+4])")
         return e
+
+    def _overflows_stack(self, e: MemoryFault) -> bool:
+        """A write just below the stack while ESP is at its bottom: the stack is full."""
+        bottom = STACK_TOP - STACK_SIZE
+        return e.write and bottom - STACK_SIZE <= e.address < bottom and \
+            self.state.gpr[4] < bottom + STACK_WINDOW
+
+    def _stack_overflow(self) -> str:
+        """How deep the calls went, and where the newest of them return to.
+
+        The return addresses are read back from the stack: every word from ESP up that is
+        the address just after a CALL (what a CALL pushes) counts as one nested call."""
+        after_call = {i.next_address: i for i in self.program.instructions
+                      if _kind(i) == "call"}
+        esp = max(self.state.gpr[4], STACK_TOP - STACK_SIZE)
+        words = self.memory.read_bytes(esp, STACK_TOP - esp)
+        returns = [a for k in range(0, len(words) - 3, 4)
+                   if (a := int.from_bytes(words[k:k + 4], "little")) in after_call]
+        text = f"the stack overflowed ({STACK_SIZE // 1024} KiB) after {len(returns)} " \
+               "nested call(s)"
+        runs = [(a, len(list(group))) for a, group in groupby(returns)]
+        if runs:
+            shown = [f"{self.program.nearest_symbol(a)} (after the CALL at "
+                     f"{after_call[a].loc.path.rsplit('/', 1)[-1]}:{after_call[a].loc.line})"
+                     + (f" x{n}" if n > 1 else "") for a, n in runs[:STACK_RETURNS_SHOWN]]
+            more = ", …" if len(runs) > STACK_RETURNS_SHOWN else ""
+            text += "; return addresses, newest first: " + ", ".join(shown) + more
+        return text
 
 
 __all__ = ["CallResult", "Machine", "MemAccess", "Trace", "TraceRecord"]

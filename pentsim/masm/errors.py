@@ -54,12 +54,41 @@ class MasmError(PentsimError):
             return head + (f"\n  {self.hint}" if self.hint else "")
         lines = [f"{self.loc}: error: {self.message}"]
         if self.loc.text:
-            source = self.loc.text.rstrip("\n").expandtabs(8)
-            caret_col = len(self.loc.text[: self.loc.column - 1].expandtabs(8))
+            source, caret_col = excerpt(self.loc.text.rstrip("\r\n"), self.loc.column)
             lines += [f"    {source}", "    " + " " * caret_col + "^"]
         if self.hint:
             lines.append(f"  {self.hint}")
         return "\n".join(lines)
+
+
+EXCERPT_WIDTH = 100  # characters of a source line shown under an error
+
+
+def excerpt(text: str, column: int, width: int = EXCERPT_WIDTH) -> tuple[str, int]:
+    """A source line as an error shows it, and where its caret goes (0-based).
+
+    Tabs are expanded; characters that are not printable (a binary file, a stray control
+    character) are shown escaped, never sent raw to the terminal; a line longer than
+    `width` is cut to a window around the column, marked with '…'."""
+    shown, caret, length = [], 0, 0
+    for k, ch in enumerate(text):
+        if k == column - 1:
+            caret = length
+        if ch == "\t":
+            ch = " " * (8 - length % 8)
+        elif not ch.isprintable():
+            ch = ascii(ch)[1:-1]
+        shown.append(ch)
+        length += len(ch)
+    line = "".join(shown)
+    if column - 1 >= len(text):
+        caret = len(line) + column - 1 - len(text)
+    if len(line) <= width:
+        return line, caret
+    start = max(0, min(caret - width // 2, len(line) - width))
+    cut = line[start:start + width]
+    head, tail = ("…" if start else ""), ("…" if start + width < len(line) else "")
+    return head + cut + tail, caret - start + len(head)
 
 
 def close_matches(word: str, candidates: Iterable[str], n: int = 3) -> list[str]:

@@ -89,6 +89,18 @@ def _follow(statements: list[ast.Statement], path: Path, files: list[str],
     return out
 
 
+# an equate's definition: (statement position, the statement, the item that places its `$`)
+_EquateDef = tuple[int, ast.Assign, "_Item | None"]
+
+
+class _Unresolved(Exception):  # noqa: N818 - control flow inside _equate_value
+    """An equate's expression names an equate whose value is not known yet."""
+
+    def __init__(self, needed: _EquateDef, name: str, loc: SourceLoc):
+        super().__init__(name)
+        self.needed, self.name, self.loc = needed, name, loc
+
+
 @dataclass
 class _Seg:
     name: str
@@ -124,7 +136,8 @@ class _Layout:
         self.labels: dict[str, _Item] = {}  # lower-case name -> defining item
         self.label_names: dict[str, str] = {}
         # name -> its definitions in order: (position, statement, item placing `$`)
-        self.equates: dict[str, list[tuple[int, ast.Assign, _Item | None]]] = {}
+        self.equates: dict[str, list[_EquateDef]] = {}
+        self._values: dict[tuple[str, int], int] | None = None  # equates, while addresses hold
         self.externs: dict[str, SourceLoc] = {}
         self.procs: dict[str, tuple[_Item, _Item | None]] = {}
         self.entry: str | None = None
@@ -245,24 +258,58 @@ class _Layout:
 
         return Scope(lookup, here)
 
-    def _lookup(self, name: str, loc: SourceLoc, position: int,
-                busy: frozenset[tuple[str, int]] = frozenset()) -> Symbol | int:
+    def _lookup(self, name: str, loc: SourceLoc, position: int) -> Symbol | int:
         key = name.lower()
         if key in self.labels:
             return self._symbol(key)
         if key in self.equates:
-            defs = self.equates[key]
-            pos, chosen, item = next((d for d in reversed(defs) if d[0] < position), defs[0])
-            if (key, pos) in busy:
-                raise MasmError(f"{name} is defined in terms of itself", loc)
-            inner = busy | {(key, pos)}
-            scope = Scope(lambda n, lc: self._lookup(n, lc, pos, inner),
-                          item.address if item is not None else 0)
-            return constant(chosen.expr, scope, chosen.loc, f"value of {chosen.name}")
+            return self._equate_value(self._equate_at(key, position))
         if key in self.externs:
             return Symbol(name, "extern", 0, loc=self.externs[key])
         names = list(self.label_names.values()) + [d[0][1].name for d in self.equates.values()]
         raise MasmError(f"undefined symbol {name}", loc, did_you_mean(name, names))
+
+    def _equate_at(self, key: str, position: int) -> _EquateDef:
+        """The definition of equate `key` that a statement at `position` sees: the last one
+        before it (`=` may be redefined), or the first for a forward reference."""
+        defs = self.equates[key]
+        return next((d for d in reversed(defs) if d[0] < position), defs[0])
+
+    def _equate_value(self, wanted: _EquateDef) -> int:
+        """The value of one equate definition, resolved with a worklist, not recursion.
+
+        An equate may name other equates, forward or backward, in chains hundreds long
+        (`A1 = A0 + 1` …). Evaluating one whose operands are not known yet stops at the
+        first unknown (`_Unresolved`); that one is resolved first, then the first again.
+        Values are kept in `self._values` while the addresses stand still (they may use
+        labels and `$`), else only for this one lookup."""
+        values = self._values if self._values is not None else {}
+        pending = [wanted]
+        while pending:
+            position, st, item = pending[-1]
+            if (st.name.lower(), position) in values:
+                pending.pop()
+                continue
+
+            def lookup(name: str, loc: SourceLoc, at: int = position) -> Symbol | int:
+                key = name.lower()
+                if key not in self.equates:
+                    return self._lookup(name, loc, at)
+                needed = self._equate_at(key, at)
+                known = values.get((key, needed[0]))
+                if known is None:
+                    raise _Unresolved(needed, name, loc)
+                return known
+
+            try:
+                scope = Scope(lookup, item.address if item is not None else 0)
+                values[(st.name.lower(), position)] = constant(st.expr, scope, st.loc,
+                                                               f"value of {st.name}")
+            except _Unresolved as e:
+                if e.needed in pending:
+                    raise MasmError(f"{e.name} is defined in terms of itself", e.loc) from None
+                pending.append(e.needed)
+        return values[(wanted[1].name.lower(), wanted[0])]
 
     def _symbol(self, key: str) -> Symbol:
         item = self.labels[key]
@@ -281,7 +328,9 @@ class _Layout:
         for item in self.items:
             item.size = self._size_estimate(item)
         for _ in range(_MAX_PASSES):
+            self._values = None  # addresses move while placing
             self._place()
+            self._values = {}  # and stand still until the next placement
             changed = False
             for item in self.items:
                 if isinstance(item.statement, ast.Instruction):

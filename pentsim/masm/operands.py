@@ -50,7 +50,41 @@ class Scope:
 
 
 def evaluate(expr: ast.Expr, scope: Scope, loc: SourceLoc) -> Linear:
-    """The Linear form of `expr`; errors name what is wrong and where."""
+    """The Linear form of `expr`; errors name what is wrong and where.
+
+    The tree is walked with an explicit stack, children before their parent, because a
+    listing may nest an expression far deeper than Python recurses (`1+1+…` with thousands
+    of terms, hundreds of unary minus signs): each node is combined from its operands'
+    values by `_combine`.
+    """
+    todo: list[tuple[ast.Expr, bool]] = [(expr, False)]
+    done: list[Linear] = []
+    while todo:
+        node, operands_done = todo.pop()
+        operands = _operands(node)
+        if operands and not operands_done:
+            todo.append((node, True))
+            todo.extend((o, False) for o in reversed(operands))
+            continue
+        values = done[len(done) - len(operands):]
+        del done[len(done) - len(operands):]
+        done.append(_combine(node, values, scope, loc))
+    return done[0]
+
+
+def _operands(node: ast.Expr) -> tuple[ast.Expr, ...]:
+    """The sub-expressions `_combine` needs the values of, in order."""
+    match node:
+        case ast.Bracket(inner) | ast.Ptr(_, inner) | ast.SegOverride(_, inner) | \
+                ast.Offset(inner) | ast.UnOp(_, inner):
+            return (inner,)
+        case ast.Index(left, right) | ast.BinOp(_, left, right):
+            return (left, right)
+    return ()
+
+
+def _combine(expr: ast.Expr, values: list[Linear], scope: Scope, loc: SourceLoc) -> Linear:
+    """The Linear of one node, given the Linears of its `_operands`."""
     match expr:
         case ast.Num(value):
             return Linear(const=value)
@@ -71,39 +105,38 @@ def evaluate(expr: ast.Expr, scope: Scope, loc: SourceLoc) -> Linear:
                 return Linear(const=found)
             return Linear(const=found.value, symbol=found, memory=found.kind == "data",
                           size=found.size or None)
-        case ast.Bracket(inner):
-            lin = _as_address(evaluate(inner, scope, loc), loc)
+        case ast.Bracket():
+            lin = _as_address(values[0], loc)
             lin.memory = True
             return lin
-        case ast.Index(base, inner):
-            lin = _add(evaluate(base, scope, loc), _as_address(evaluate(inner, scope, loc), loc),
-                       loc)
+        case ast.Index():
+            lin = _add(values[0], _as_address(values[1], loc), loc)
             lin.memory = True
             return lin
-        case ast.Ptr(size, operand):
-            lin = evaluate(operand, scope, loc)
+        case ast.Ptr(size):
+            lin = values[0]
             if lin.register_only is not None and not lin.regs:
                 raise MasmError(f"{size.upper()} PTR cannot apply to a register", loc)
             lin.memory, lin.size = True, PTR_SIZES[size]
             lin.register_only = None
             return lin
-        case ast.SegOverride(segment, operand):
+        case ast.SegOverride(segment):
             if segment not in registers.SEGMENT_REGS:
                 raise MasmError(f"{segment!r} is not a segment register", loc,
                                 "segment overrides are CS:, DS:, ES:, FS:, GS: or SS:")
-            lin = evaluate(operand, scope, loc)
+            lin = values[0]
             lin.memory, lin.segment, lin.register_only = True, segment, None
             return lin
-        case ast.Offset(operand):
-            lin = evaluate(operand, scope, loc)
+        case ast.Offset():
+            lin = values[0]
             if lin.regs or lin.register_only is not None:
                 raise MasmError("OFFSET needs a symbol, not a register", loc)
             return Linear(const=lin.const)
-        case ast.UnOp(op, operand):
-            value = _constant(evaluate(operand, scope, loc), op, loc)
+        case ast.UnOp(op):
+            value = _constant(values[0], op, loc)
             return Linear(const={"-": -value, "+": value, "not": ~value & 0xFFFFFFFF}[op])
-        case ast.BinOp(op, left, right):
-            return _binop(op, evaluate(left, scope, loc), evaluate(right, scope, loc), loc)
+        case ast.BinOp(op):
+            return _binop(op, values[0], values[1], loc)
         case ast.Real(text):
             raise MasmError(f"real number {text} is only allowed in data definitions", loc)
         case ast.Undefined():

@@ -12,7 +12,7 @@ from dataclasses import replace
 from functools import cache
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Transformer_NonRecursive, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken, VisitError
 
 from pentsim.masm import ast
@@ -20,6 +20,7 @@ from pentsim.masm.errors import MasmError, SourceLoc
 
 _REGION_BEGIN = re.compile(r";\s*PMMX-BEGIN\b\s*(\S*)", re.IGNORECASE)
 _REGION_END = re.compile(r";\s*PMMX-END\b", re.IGNORECASE)
+MAX_DUP_NESTING = 64  # DUP inside DUP: laying out deeper nests would recurse past Python's limit
 
 # What a user should read instead of Lark's terminal names.
 _EXPECTED_NAMES = {
@@ -90,13 +91,14 @@ def _syntax_error(e: Exception, path: str, lines: list[str]) -> MasmError:
 
 
 @v_args(inline=True)
-class _Builder(Transformer):
+class _Builder(Transformer_NonRecursive):
     """Tokens and subtrees to `masm.ast` nodes. Each method mirrors one grammar rule."""
 
     def __init__(self, path: str, lines: list[str]):
         super().__init__()
         self.path = path
         self.lines = lines
+        self._dup_depth: dict[int, int] = {}  # id(Dup) -> how deep DUPs nest inside it
 
     def _loc(self, token: Token) -> SourceLoc:
         line = token.line or 1
@@ -193,8 +195,13 @@ class _Builder(Transformer):
     def data_items(self, *items):
         return list(items)
 
-    def dup(self, count, _dup, items):
-        return ast.Dup(count, tuple(items))
+    def dup(self, count, dup: Token, items):
+        depth = 1 + max((self._dup_depth.get(id(i), 0) for i in items), default=0)
+        if depth > MAX_DUP_NESTING:
+            raise MasmError(f"DUP is nested more than {MAX_DUP_NESTING} deep", self._loc(dup))
+        node = ast.Dup(count, tuple(items))
+        self._dup_depth[id(node)] = depth
+        return node
 
     # ---- directives -----------------------------------------------------------------
     def proc(self, name: Token, _kw, *attrs):
