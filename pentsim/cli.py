@@ -17,7 +17,7 @@ from pentsim.charts import simulator as chart_commands
 from pentsim.charts.methods import add_methods_parser
 from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.exec.run import Run, run
-from pentsim.expect import check, expectation_path
+from pentsim.expect import NoExpectations, check, expectation_path
 from pentsim.isa import f80, registers
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
@@ -183,15 +183,26 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> int:
-    failed = 0
+    """Check every file given: one line per difference or 'ok'; a listing without an
+    expectation file is named and skipped. Exit 2 if any file had an error, else 1 if any
+    expectation differed."""
+    errors = failed = 0
     for path in args.files:
-        diffs = check(path)
+        try:
+            diffs = check(path)
+        except NoExpectations as e:
+            print(e.message)
+            continue
+        except PentsimError as e:
+            print(e.render(), file=sys.stderr)
+            errors += 1
+            continue
         for line in diffs:
             print(line)
         failed += bool(diffs)
         if not diffs:
             print(f"{expectation_path(path)}: ok")
-    return 1 if failed else 0
+    return EXIT_USER_ERROR if errors else 1 if failed else 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -265,10 +276,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     k = commands.add_parser(
         "check", help="compare cycle reports with NAME.expect.toml regression expectations",
-        description="For each listing (or its NAME.expect.toml), run it as the [call] table "
+        description="For each listing (or its NAME.expect.toml), run it as each [[runs]] table "
                     "says and compare each region's instructions, clocks, paired, "
                     "pairing_pct, cpi or executions with the expected values. Prints one "
-                    "line per difference and exits 1 if there is any.")
+                    "line per difference; a listing without expectations is named and "
+                    "skipped. Exits 1 if any value differs, 2 if a file has an error.")
     k.add_argument("files", nargs="+", metavar="FILE", help="x.asm or x.expect.toml")
     k.set_defaults(handler=_check)
 

@@ -24,16 +24,48 @@ Any of instructions, clocks, paired, pairing_pct, cpi and executions may be give
 
 from __future__ import annotations
 
+import math
+import re
 import tomllib
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import get_args
 
 from pentsim.masm import assemble
-from pentsim.masm.errors import PentsimError
+from pentsim.masm.errors import MasmError, PentsimError, SourceLoc, did_you_mean
 from pentsim.report.data import summaries
-from pentsim.timing import MODELS, Options, time_call
+from pentsim.timing import MODELS, RULES, Options, time_call
+from pentsim.timing.options import Cpu
+from pentsim.toml_lines import key_lines, line_of
 
 FIELDS = ("instructions", "clocks", "paired", "pairing_pct", "cpi", "executions")
 _TOLERANCE = {"pairing_pct": 0.05, "cpi": 0.0005}
+_COUNTS = {"instructions", "clocks", "paired", "executions"}
+_RUN_KEYS = ("entry", "warm", "cpu", "model", "args", "no", "regions")
+_TOP_KEYS = ("file", "runs")
+
+
+class ExpectationError(MasmError):
+    """A mistake in an expectation file, shown as a listing's are: `file:line:col`, the
+    line and a caret under the key, then what was expected."""
+
+
+class NoExpectations(PentsimError):
+    """A listing with no NAME.expect.toml beside it: nothing to check, which is no failure."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One `[[runs]]` table, checked: how to run the listing and what each region should be."""
+
+    number: int  # 1-based, as messages count runs
+    entry: str | None = None
+    warm: bool = False
+    cpu: str = "p55c"
+    model: str = "full"
+    args: tuple[int, ...] = ()
+    no: frozenset[str] = frozenset()
+    regions: dict[str, dict[str, float]] = field(default_factory=dict)
 
 
 def expectation_path(path: str | Path) -> Path:
@@ -44,57 +76,177 @@ def expectation_path(path: str | Path) -> Path:
     return p.with_name(p.stem + ".expect.toml")
 
 
-def _load(path: Path) -> dict:
+def load(path: str | Path) -> tuple[Path, list[RunSpec]]:
+    """The listing an expectation file is about and its runs, checked against the schema
+    above; every mistake is a PentsimError `file:line: key: what was expected`."""
+    toml_path = expectation_path(path)
+    if not toml_path.is_file():
+        if toml_path != Path(path) and Path(path).is_file():
+            raise NoExpectations(f"{path}: no expectations ({toml_path.name} does not exist)")
+        what = "is a directory" if toml_path.is_dir() else "does not exist"
+        raise PentsimError(f"cannot read {toml_path}: it {what}")
+    text = _text(toml_path)
     try:
-        return tomllib.loads(path.read_text())
+        spec = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise _decode_error(toml_path, text, str(e)) from None
+    schema = _Schema(toml_path, text)
+    schema.keys(spec, (), _TOP_KEYS, "top-level key")
+    listing = spec.get("file", toml_path.name.removesuffix(".expect.toml") + ".asm")
+    schema.expect(isinstance(listing, str), ("file",), "a file name (a string)", listing)
+    runs = spec.get("runs")
+    schema.expect(isinstance(runs, list) and bool(runs) and all(isinstance(r, dict)
+                                                                for r in runs),
+                  ("runs",), "one or more [[runs]] tables", runs)
+    return toml_path.with_name(listing), [schema.run(n, run) for n, run in enumerate(runs)]
+
+
+def _text(path: Path) -> str:
+    try:
+        data = path.read_bytes()
     except OSError as e:
         raise PentsimError(f"cannot read {path}: {e.strerror}") from None
-    except tomllib.TOMLDecodeError as e:
-        raise PentsimError(f"{path}: {e}") from None
+    try:
+        return data.decode("utf-8").removeprefix("\ufeff")
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        start = data.rfind(b"\n", 0, e.start) + 1
+        source = data[start:data.find(b"\n", e.start) % (len(data) + 1)]
+        loc = SourceLoc(str(path), line, e.start - start + 1, source.decode("latin-1"))
+        raise ExpectationError(f"byte 0x{data[e.start]:02x} is not UTF-8", loc,
+                               "an expectation file is TOML, which is UTF-8 text") from None
+
+
+def _decode_error(path: Path, text: str, message: str) -> PentsimError:
+    """tomllib's 'Invalid value (at line 3, column 9)' at its place in the file."""
+    m = re.fullmatch(r"(.*) \(at line (\d+), column (\d+)\)", message)
+    if m is None:
+        return PentsimError(f"{path}: {message}")
+    line, column = int(m.group(2)), int(m.group(3))
+    lines = text.splitlines()
+    source = lines[line - 1] if line <= len(lines) else ""
+    return ExpectationError(m.group(1)[:1].lower() + m.group(1)[1:],
+                            SourceLoc(str(path), line, column, source))
+
+
+class _Schema:
+    """Checks one parsed file against what `check` needs, naming the line of each mistake."""
+
+    def __init__(self, path: Path, text: str):
+        self.path, self.text, self.lines = path, text.splitlines(), key_lines(text)
+
+    def fail(self, where: tuple, expected: str, got: object = None, hint: str = "") -> None:
+        key = ".".join(str(k) for k in where if not isinstance(k, int)) or "file"
+        run = next((f" (run {k + 1})" for k in where if isinstance(k, int)), "")
+        shown = "" if got is None else f", got {_shown(got)}"
+        raise ExpectationError(f"{key}{run}: expected {expected}{shown}", self._loc(where),
+                               hint)
+
+    def _loc(self, where: tuple) -> SourceLoc:
+        """The line that defines `where` (or its table), the caret under its last key."""
+        line = line_of(self.lines, where)
+        if line is None:
+            return SourceLoc(str(self.path), 1, 1, self.text[0] if self.text else "")
+        text = self.text[line - 1]
+        name = next((str(k) for k in reversed(where) if isinstance(k, str)), "")
+        column = text.find(name) + 1 if name and name in text else 1
+        return SourceLoc(str(self.path), line, column, text)
+
+    def expect(self, ok: bool, where: tuple, expected: str, got: object) -> None:
+        if not ok:
+            self.fail(where, expected, got)
+
+    def keys(self, table: dict, where: tuple, allowed: tuple[str, ...], what: str) -> None:
+        for key in table:
+            if key not in allowed:
+                self.fail(where + (key,), f"a {what}: one of {', '.join(allowed)}",
+                          hint=did_you_mean(key, allowed))
+
+    def run(self, n: int, run: dict) -> RunSpec:
+        at = ("runs", n)
+        self.keys(run, at, _RUN_KEYS, "key of [[runs]]")
+        get = run.get
+        entry = get("entry")
+        self.expect(entry is None or isinstance(entry, str), at + ("entry",),
+                    "a procedure or label name (a string)", entry)
+        warm = get("warm", False)
+        self.expect(isinstance(warm, bool), at + ("warm",), "true or false", warm)
+        cpus = get_args(Cpu)
+        cpu = get("cpu", "p55c")
+        self.expect(cpu in cpus, at + ("cpu",), " or ".join(f'"{c}"' for c in cpus), cpu)
+        model = get("model", "full")
+        self.expect(model in MODELS, at + ("model",),
+                    "one of " + ", ".join(f'"{m}"' for m in sorted(MODELS)), model)
+        args = get("args", [])
+        self.expect(isinstance(args, list) and all(_is_int(a) and -(1 << 31) <= a < 1 << 32
+                                                   for a in args),
+                    at + ("args",), "a list of 32-bit integers", args)
+        no = get("no", [])
+        self.expect(isinstance(no, list) and all(isinstance(r, str) for r in no),
+                    at + ("no",), "a list of rule names (see pentsim report --list-rules)", no)
+        for rule in no:
+            if rule not in RULES:
+                self.fail(at + ("no",), "rule names from pentsim report --list-rules",
+                          rule, did_you_mean(rule, RULES))
+        regions = get("regions", {})
+        self.expect(isinstance(regions, dict), at + ("regions",),
+                    "a table of regions ([runs.regions.NAME])", regions)
+        for name, want in regions.items():
+            self.region(at + ("regions", name), want)
+        return RunSpec(n + 1, entry, warm, cpu, model, tuple(args), frozenset(no), regions)
+
+    def region(self, at: tuple, want: object) -> None:
+        if not isinstance(want, dict):
+            self.fail(at, "a table of fields (" + ", ".join(FIELDS) + ")", want)
+        self.keys(want, at, FIELDS, "field")
+        for key, value in want.items():
+            if key in _COUNTS:
+                self.expect(_is_int(value) and value >= 0, at + (key,),
+                            "a whole number, 0 or more", value)
+            elif key == "pairing_pct":
+                self.expect(_is_number(value) and 0 <= value <= 100, at + (key,),
+                            "a percentage, 0 to 100", value)
+            else:
+                self.expect(_is_number(value) and value >= 0, at + (key,),
+                            "a number, 0 or more", value)
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value: object) -> bool:
+    return (_is_int(value) or isinstance(value, float)) and math.isfinite(value)
+
+
+def _shown(value: object) -> str:
+    text = f'"{value}"' if isinstance(value, str) else repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def check(path: str | Path) -> list[str]:
     """The differences between a listing's expectations and what the model reports."""
+    listing, runs = load(path)
     toml_path = expectation_path(path)
-    spec = _load(toml_path)
-    listing = toml_path.with_name(spec.get("file") or
-                                  toml_path.name.removesuffix(".expect.toml") + ".asm")
     program = assemble(listing)
-    runs = spec.get("runs")
-    if not isinstance(runs, list) or not runs:
-        raise PentsimError(f"{toml_path}: expected one or more [[runs]] tables")
     diffs = []
-    for n, run in enumerate(runs, 1):
-        diffs += _check_run(toml_path, program, n, run)
+    for run in runs:
+        diffs += _check_run(toml_path, program, run)
     return diffs
 
 
-_RUN_KEYS = {"entry", "warm", "cpu", "model", "args", "no", "regions"}
-
-
-def _check_run(toml_path: Path, program, n: int, run: dict) -> list[str]:
-    unknown = set(run) - _RUN_KEYS
-    if unknown:
-        raise PentsimError(f"{toml_path}: run {n}: unknown keys {sorted(unknown)}")
-    model = run.get("model", "full")
-    if model not in MODELS:
-        raise PentsimError(f"{toml_path}: run {n}: model {model!r} is not one of "
-                           f"{sorted(MODELS)}")
-    options = Options(cpu=run.get("cpu", "p55c"), disabled=frozenset(run.get("no", [])))
-    warm = bool(run.get("warm", False))
-    timeline, _ = time_call(program, run.get("entry"), model, options, warm,
-                            args=run.get("args", []))
+def _check_run(toml_path: Path, program, run: RunSpec) -> list[str]:
+    options = Options(cpu=run.cpu, disabled=run.no)
+    timeline, _ = time_call(program, run.entry, run.model, options, run.warm, args=run.args)
     got = {s.name: s for s in summaries(timeline)}
-    label = f"{toml_path}: run {n} ({model}, {'warm' if warm else 'cold'})"
+    label = f"{toml_path}: run {run.number} ({run.model}, {'warm' if run.warm else 'cold'})"
     diffs = []
-    for region, want in run.get("regions", {}).items():
+    for region, want in run.regions.items():
         if region not in got:
             diffs.append(f"{label}: region {region!r} did not execute "
                          f"(regions: {', '.join(got)})")
             continue
         for key, expected in want.items():
-            if key not in FIELDS:
-                raise PentsimError(f"{toml_path}: [{region}] {key} is not one of {FIELDS}")
             actual = getattr(got[region], key)
             if abs(actual - expected) > _TOLERANCE.get(key, 0):
                 shown = f"{actual:.3f}" if isinstance(actual, float) else str(actual)

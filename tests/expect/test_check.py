@@ -55,7 +55,9 @@ def test_a_bad_key_is_a_user_error(tmp_path, capsys):
     toml = _copy_with(tmp_path, "zbuf_part1.expect.toml", "paired = 6\npairing_pct",
                       "pared = 6\npairing_pct")
     assert main(["check", str(toml)]) == 2
-    assert "pared is not one of" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "zbuf_section1.pared (run 1): expected a field: one of instructions," in err
+    assert "did you mean paired?" in err
 
 
 def test_check_accepts_the_listing_itself(capsys):
