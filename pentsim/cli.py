@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 from pentsim.charts import simulator as chart_commands
 from pentsim.charts.methods import add_methods_parser
+from pentsim.cli_args import assignments, at_least, negative_values_attached, number
 from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.exec.run import Run, run
 from pentsim.expect import NoExpectations, check, expectation_path
@@ -49,27 +50,6 @@ def _parse(args: argparse.Namespace) -> int:
         else:
             sys.stdout.write(listing(program, only=fragment))
     return 0
-
-
-def _number(text: str) -> int:
-    """An integer as a user types it: 42, -1, 0x2A, 2Ah (MASM), 0b101."""
-    t = text.strip().replace("_", "")
-    try:
-        if t.lower().endswith("h") and t[:1].isdigit():
-            return int(t[:-1], 16)
-        return int(t, 0)
-    except ValueError:
-        raise PentsimError(f"{text!r} is not a number (write 42, -1, 0x2A or 2Ah)") from None
-
-
-def _assignments(items: list[str], what: str) -> dict[str, str]:
-    out = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            raise PentsimError(f"--{what} wants NAME=VALUE, got {item!r}")
-        out[name.strip()] = value.strip()
-    return out
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -137,14 +117,14 @@ def _run_text(result: Run) -> str:
 
 
 def _inputs(args: argparse.Namespace) -> tuple[dict, dict, list[int]]:
-    regs = {k: _number(v) for k, v in _assignments(args.set, "set").items()}
+    regs = {k: number(v) for k, v in assignments(args.set, "set").items()}
     memory = {}
-    for name, value in _assignments(args.mem, "mem").items():
+    for name, value in assignments(args.mem, "mem").items():
         try:
             memory[name] = bytes.fromhex(value)
         except ValueError:
             raise PentsimError(f"--mem {name}=… wants hex bytes such as '00 00 20 40'") from None
-    return regs, memory, [_number(a) for a in args.arg]
+    return regs, memory, [number(a) for a in args.arg]
 
 
 def _list_rules() -> int:
@@ -234,7 +214,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="write bytes at a data symbol first (x='00 00 20 40'); repeatable")
         p.add_argument("--arg", action="append", default=[], metavar="VALUE",
                        help="push a 32-bit argument for a cdecl entry (first is [esp+4])")
-        p.add_argument("--max-steps", type=int, default=DEFAULT_MAX_STEPS, metavar="N",
+        p.add_argument("--max-steps", type=at_least(1, DEFAULT_MAX_STEPS),
+                       default=DEFAULT_MAX_STEPS, metavar="N",
                        help=f"stop after N instructions (default {DEFAULT_MAX_STEPS:,})")
 
     r = commands.add_parser(
@@ -268,7 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--no", action="append", default=[], metavar="RULE",
                    help="switch a rule off (ablation); repeatable; see --list-rules")
     c.add_argument("--timeline", action="store_true", help="also print the U/V timeline")
-    c.add_argument("--timeline-limit", type=int, default=200, metavar="N",
+    c.add_argument("--timeline-limit", type=at_least(1, 200), default=200, metavar="N",
                    help="issue slots the timeline shows (default 200)")
     c.add_argument("--list-rules", action="store_true",
                    help="list the timing rules with their sources and exit")
@@ -290,7 +271,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(negative_values_attached(
+        sys.argv[1:] if argv is None else argv))
     try:
         return args.handler(args)
     except PentsimError as e:

@@ -108,6 +108,17 @@ def _raw(data) -> bytes:
     return bytes(data)
 
 
+def _fitting(name: str, value: int, bits: int) -> int:
+    """`value` as `bits` unsigned bits; it may be written signed (-1) or unsigned (0xFF),
+    but a value outside both ranges is an error rather than silently cut."""
+    if not -(1 << (bits - 1)) <= value < 1 << bits:
+        shown = f"{value:#x}" if value >= 10 else str(value)
+        raise PentsimError(f"{name} cannot hold {shown}: it has {bits} bits",
+                           f"{name} takes {-(1 << (bits - 1))}..{(1 << bits) - 1} "
+                           f"(or 0x0..{(1 << bits) - 1:#x})")
+    return value & ((1 << bits) - 1)
+
+
 def _kind(instr: Instr) -> str:
     from pentsim.isa.table import spec
 
@@ -165,10 +176,16 @@ class Machine:
         """Write bytes, or the bytes of a numpy array or scalar (np.uint32(5): 4 bytes)."""
         raw = _raw(data)
         address = self.address(where)
-        try:
-            self.memory.write_bytes(address, raw)
-        except MemoryFault:
-            raise PentsimError(f"{len(raw)} bytes at {where} do not fit in its region") from None
+        region = next((r for r in self.memory.regions if r.base <= address < r.end), None)
+        if region is None:
+            raise PentsimError(f"{where} ({address:#010x}) is outside every memory region")
+        if not region.writable:
+            raise PentsimError(f"{where} is code, not data: pentsim does not modify code",
+                               "write the inputs of a routine to its data symbols or buffers")
+        if address + len(raw) > region.end:
+            raise PentsimError(f"{len(raw)} bytes at {where} do not fit in its region "
+                               f"({region.name} has {region.end - address} from there)")
+        self.memory.write_bytes(address, raw)
 
     def read(self, where: str | int, size: int | None = None, dtype=None):
         """Bytes at a symbol (its whole definition by default), or a numpy view of them."""
@@ -210,21 +227,28 @@ class Machine:
 
     # ---- registers ----------------------------------------------------------------------
     def set_register(self, name: str, value: int) -> None:
+        """Set a register before a call; a value that does not fit it is an error, never
+        truncated. ESP is the call's to set (it pushes the arguments and return address)."""
         st = self.state
         key = name.lower()
         if key == "eflags":
-            st.set_eflags(value)
+            st.set_eflags(_fitting(name, value, 32))
             return
         if key in ("fpu_cw", "cw"):
-            st.cw = value & 0xFFFF
+            st.cw = _fitting(name, value, 16)
             return
         reg = registers.lookup(key)
         if reg is None or reg.kind not in ("gpr", "mmx"):
             known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
             raise PentsimError(f"cannot set {name}", did_you_mean(name, known) or
                                "registers: eax…edi (and ax, al …), mm0…mm7, eflags, fpu_cw")
+        if reg.full == "esp":
+            raise PentsimError(f"cannot set {name}: the call sets ESP", "it starts at "
+                               f"{STACK_TOP - 4:#010x} (the return address), 4 lower per "
+                               "argument; pass arguments with --arg")
+        value = _fitting(name, value, 8 * reg.size)
         if reg.kind == "mmx":
-            st.mant[reg.number] = value & ((1 << 64) - 1)
+            st.mant[reg.number] = value
             st.sexp[reg.number] = 0xFFFF
             return
         full = registers.GPR32.index(reg.full)
@@ -264,9 +288,10 @@ class Machine:
         for name, value in (regs or {}).items():
             self.set_register(name, value)
         esp = STACK_TOP
-        for a in reversed(list(args)):
+        values = [_fitting(f"argument {n}", a, 32) for n, a in enumerate(args, 1)]
+        for a in reversed(values):
             esp -= 4
-            self.memory.write(esp, 4, a & 0xFFFFFFFF)
+            self.memory.write(esp, 4, a)
         esp -= 4
         self.memory.write(esp, 4, RETURN_SENTINEL)
         st.gpr[4] = esp

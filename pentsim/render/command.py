@@ -46,8 +46,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help=f"octaves of noise, 1..{MAX_OCTAVES} (default 3; noise is always 1)")
     p.add_argument("--format", default="565", choices=("565", "555"),
                    help="16-bit pixel format (default 565)")
-    p.add_argument("--variant", default="sqrt", choices=("linear", "sqrt"),
-                   help="wood radius: |u - v| (SIMD_Wood_Linear) or sqrtTable (default)")
+    p.add_argument("--variant", choices=("linear", "sqrt"),
+                   help="wood only: the radius |u - v| (SIMD_Wood_Linear) or sqrtTable "
+                        "(default)")
     p.add_argument("--perspective", default="none", choices=("none", "quadratic"),
                    help="none: a flat, affine view; quadratic: a receding plane drawn "
                         "with the ddu/ddv passes (the ideal divides exactly)")
@@ -57,7 +58,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--lighting", default="none", choices=("none", "1", "2"),
                    help="the article's section 7 lighting, effect #1 (colour) or #2 "
                         "(turbulence), applied to the asm's pixels")
-    p.add_argument("--out", metavar="FILE.png", help="the image (default TEXTURE.png)")
+    p.add_argument("--out", metavar="FILE.png", help="the image; its extension chooses the "
+                   "format (default TEXTURE.png)")
     p.add_argument("--reference", default="both", choices=("exact", "ideal", "both"),
                    help="compare with the exact twin, the float ideal, or both (default)")
     p.add_argument("--diff", metavar="FILE.png",
@@ -74,9 +76,11 @@ def scene_from_args(args: argparse.Namespace) -> Scene:
     if texture not in TEXTURES:
         raise PentsimError(f"unknown texture {args.texture!r}",
                            did_you_mean(texture, TEXTURES) or "textures: " + ", ".join(TEXTURES))
+    if args.variant is not None and texture != "wood":
+        raise PentsimError(f"--variant {args.variant} applies to wood only, not {texture}")
     width, height = parse_size(args.size)
     return Scene(texture=texture, width=width, height=height, octaves=parse_octaves(args.octaves),
-                 fmt=args.format, variant=args.variant,
+                 fmt=args.format, variant=args.variant or "sqrt",
                  perspective=args.perspective == "quadratic", zbuffer=args.zbuffer)
 
 
@@ -170,12 +174,15 @@ def _ideal(scene: Scene, effect: int | None) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     scene = scene_from_args(args)
+    out = args.out or f"{scene.texture}.png"
+    for path in (out, args.diff):
+        if path:
+            image.check_writable(path)  # now, not after a render of many seconds
     timed = sampling.report_machine(args, scene)  # None unless a report is asked for
     effect = None if args.lighting == "none" else int(args.lighting)
     label = f"pentsim render {scene.texture} {scene.width}x{scene.height}"
-    out = args.out or f"{scene.texture}.png"
     done = render(scene, effect, args.reference, Progress(label), timed)
-    image.write_png(out, image.to_rgb888(done.pixels, scene.fmt))
+    image.write_image(out, image.to_rgb888(done.pixels, scene.fmt))
     n = scene.width * scene.height
     print(f"{out}: {_describe(scene, effect)}")
     print(f"asm: {done.steps:,} instructions ({done.steps / n:.1f} per pixel) "
@@ -194,7 +201,7 @@ def run(args: argparse.Namespace) -> int:
         against = done.ideal if done.ideal is not None else done.exact
         if against is None:
             raise PentsimError("--diff needs a reference (--reference exact, ideal or both)")
-        image.write_png(args.diff, image.difference(done.pixels, against, scene.fmt))
+        image.write_image(args.diff, image.difference(done.pixels, against, scene.fmt))
     sampling.report_render(timed)
     return status
 

@@ -6,6 +6,7 @@ expansion, so the PNG shows the 16-bit codes the asm wrote and nothing else.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -45,10 +46,39 @@ def difference(a: np.ndarray, b: np.ndarray, fmt: str, gain: int = DIFF_GAIN) ->
     return np.minimum(d * gain, 255).astype(np.uint8)
 
 
-def write_png(path: str | Path, rgb: np.ndarray) -> None:
-    """Save (H, W, 3) uint8 as PNG; an unwritable path is the user's error."""
+def image_format(path: str | Path) -> str:
+    """The Pillow format that the file's extension names (PNG for .png, JPEG for .jpg …);
+    an extension Pillow cannot write is the user's error, not a PNG under another name."""
+    suffix = Path(path).suffix.lower()
+    format_ = Image.registered_extensions().get(suffix)
+    if format_ is None or format_ not in Image.SAVE:
+        what = f"extension {suffix!r}" if suffix else "no extension"
+        raise PentsimError(f"{path}: {what} names no image format pentsim can write",
+                           "use .png (or .bmp, .tif, .jpg, .webp …)")
+    return format_
+
+
+def check_writable(path: str | Path) -> None:
+    """Fail before the work, not after it: the file's folder must exist and take files,
+    the file must not be a folder, and its extension must name an image format."""
+    p = Path(path)
+    folder = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise PentsimError(f"cannot write {path}: it is a directory")
+    if not folder.is_dir():
+        raise PentsimError(f"cannot write {path}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise PentsimError(f"cannot write {path}: the folder {folder} is not writable")
+    image_format(p)
+
+
+def write_image(path: str | Path, rgb: np.ndarray) -> None:
+    """Save (H, W, 3) uint8 in the format of the file's extension (PNG for .png); an
+    unwritable path is the user's error."""
+    format_ = image_format(path)
     try:
-        Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8)).save(Path(path), format="PNG")
+        Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8)).save(Path(path),
+                                                                        format=format_)
     except OSError as e:
         raise PentsimError(f"cannot write {path}: {e.strerror or e}") from None
 

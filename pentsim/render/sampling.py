@@ -334,6 +334,9 @@ def report_machine(args: argparse.Namespace, scene: Scene,
     KernelMachine: no Trace, no model). A bad --sample is a PentsimError."""
     k = parse_sample(getattr(args, "sample", None))
     check = bool(getattr(args, "check_sample", False))
+    if check and k is None:
+        raise PentsimError("--check-sample measures the error of --sample K: give --sample too",
+                           "without --sample every scanline is timed: there is no estimate")
     if not (getattr(args, "report", False) or k is not None or check):
         return None
     k = k or 1

@@ -1,0 +1,70 @@
+"""Command-line values as users type them, checked before any work starts.
+
+The `pentsim` subcommands share these: numbers in every spelling a user of MASM or C
+writes, `NAME=VALUE` lists, counts that must be at least 1, and the fix for argparse's
+habit of reading a negative hexadecimal value (`--arg -0x10`) as an unknown option. A value
+out of range is a message that says the range; it is never cut to fit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+from collections.abc import Callable, Sequence
+
+from pentsim.masm.errors import PentsimError
+
+# a value that starts with '-' but is a number, in any spelling `number` accepts
+_NEGATIVE = re.compile(r"-(0[xXbBoO][0-9a-fA-F_]+|[0-9][0-9a-fA-F_]*[hH]?)$")
+
+
+def number(text: str) -> int:
+    """An integer as a user types it: 42, -1, 0x2A, 2Ah (MASM), 0b101."""
+    t = text.strip().replace("_", "")
+    try:
+        if t.lower().endswith("h") and t.lstrip("+-")[:1].isdigit():
+            sign = -1 if t.startswith("-") else 1
+            return sign * int(t.lstrip("+-")[:-1], 16)
+        return int(t, 0)
+    except ValueError:
+        raise PentsimError(f"{text!r} is not a number (write 42, -1, 0x2A or 2Ah)") from None
+
+
+def assignments(items: list[str], what: str) -> dict[str, str]:
+    """`NAME=VALUE` items as a dict; a missing name, '=' or value is an error."""
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise PentsimError(f"--{what} wants NAME=VALUE, got {item!r}")
+        if not value.strip():
+            raise PentsimError(f"--{what} {item}: the value after '=' is missing")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def at_least(low: int, default: int | None = None) -> Callable[[str], int]:
+    """An argparse `type` for a whole number `low` or more."""
+    def parse(text: str) -> int:
+        try:
+            value = number(text)
+        except PentsimError as e:
+            raise argparse.ArgumentTypeError(e.message) from None
+        if value < low:
+            shown = f" (default {default:,})" if default is not None else ""
+            raise argparse.ArgumentTypeError(f"{text} is too small: give {low} or more{shown}")
+        return value
+    parse.__name__ = f"number {low} or more"
+    return parse
+
+
+def negative_values_attached(argv: Sequence[str]) -> list[str]:
+    """`--opt -0x10` as `--opt=-0x10`, so argparse takes the value instead of reading it as
+    an option. argparse itself accepts only decimal negatives after an option."""
+    out: list[str] = []
+    for token in argv:
+        if out and out[-1].startswith("--") and "=" not in out[-1] and _NEGATIVE.match(token):
+            out[-1] += f"={token}"
+        else:
+            out.append(token)
+    return out
