@@ -32,6 +32,14 @@ from pentsim.timing import MODELS, RULES, Options, time_call
 EXIT_USER_ERROR = 2
 
 
+def _assembled(path: str):
+    """The Program at `path`; the assembler's warnings go to stderr."""
+    program = assemble(path)
+    for warning in program.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    return program
+
+
 def _parse(args: argparse.Namespace) -> int:
     for path in args.files:
         fragment = None
@@ -42,7 +50,7 @@ def _parse(args: argparse.Namespace) -> int:
                                    "INCLUDEs it", "write a wrapper that declares what it uses "
                                    "and INCLUDEs it, then parse the wrapper")
             fragment, path = path, str(users[0])
-        program = assemble(path)
+        program = _assembled(path)
         if args.json:
             print(json.dumps(to_json(program), indent=2))
         elif args.source:
@@ -53,7 +61,7 @@ def _parse(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    program = assemble(args.file)
+    program = _assembled(args.file)
     regs, memory, call_args = _inputs(args)
     result = run(program, args.entry, regs=regs, memory=memory, args=call_args,
                  max_steps=args.max_steps)
@@ -140,7 +148,7 @@ def _report(args: argparse.Namespace) -> int:
         return _list_rules()
     if not args.file:
         raise PentsimError("pentsim report needs a FILE (or --list-rules)")
-    program = assemble(args.file)
+    program = _assembled(args.file)
     regs, memory, call_args = _inputs(args)
     options = Options(cpu=args.cpu, disabled=frozenset(args.no))
     timeline, result = time_call(program, args.entry, args.model, options, args.warm, regs,

@@ -35,8 +35,8 @@ MAXPIX = 256                    ; pixels per buffer
 .DATA
 ; The qwords and word buffers come first and are multiples of 8 bytes long, so each
 ; starts 8-byte aligned (no ALIGN 8: FLAT's _DATA is only DWORD-aligned in MASM 6.11).
-high_z      DQ  0001180000110000h   ; | 17.5 | 17.0 |
-low_z       DQ  0001080000100000h   ; | 16.5 | 16.0 |
+high_z      DQ  0011800000110000h   ; | 17.5 | 17.0 |
+low_z       DQ  0010800000100000h   ; | 16.5 | 16.0 |
 z_inc       DQ  0002000000020000h   ; |  2.0 |  2.0 |
 colors      DW  MAXPIX DUP(0)
 screen      DW  (MAXPIX + 4) DUP(0)   ; + 4: room for x0 <= 3

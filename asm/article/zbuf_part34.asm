@@ -7,7 +7,8 @@
 ;           not stepped between these pixels (article, "Programmer dilemmas" #2).
 ; Entry     zbuf_part34 (NEAR, no arguments; returns with RET)
 ; Inputs    low_z   DQ  its low dword is the 16.16 Z of the first end pixel; the high
-;                 dword is not used (default: 16.0 | 16.5, section #1's for z_start = 16.0)
+;                 dword is not used (default | 16.5 | 16.0 |: section #1's output for
+;                 z_start = 16.0, dz = 0.5)
 ;           n_end   DD  number of end pixels, 0 .. 3 (0: sections #3 and #4 are skipped,
 ;                 as section #4's DEC/JNZ loop would otherwise run 2^32 times)
 ;           x0      DD  first end pixel within screen and zbuf, 0 .. 4
@@ -31,7 +32,7 @@ PUBLIC zbuf_part34
 .DATA
 ; The qwords and word buffers come first and are multiples of 8 bytes long, so each
 ; starts 8-byte aligned (no ALIGN 8: FLAT's _DATA is only DWORD-aligned in MASM 6.11).
-low_z       DQ  0001080000100000h   ; | 16.5 | 16.0 |
+low_z       DQ  0010800000100000h   ; | 16.5 | 16.0 |
 colors      DW  4 DUP(0)
 screen      DW  8 DUP(0)
 zbuf        DW  8 DUP(7FFFh)

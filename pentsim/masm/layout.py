@@ -55,35 +55,40 @@ MAX_IMAGE = 64 << 20  # bytes: a listing that lays out larger than this is surel
 def assemble(path: str | Path) -> Program:
     """Parse and lay out the listing at `path`, following its INCLUDEs."""
     files: list[str] = []
-    statements = _expand(Path(path), files, ())
-    return _Layout(str(path), statements, files).run()
+    warnings: list[str] = []
+    statements = _expand(Path(path), files, (), warnings)
+    return _Layout(str(path), statements, files, warnings).run()
 
 
 def assemble_text(text: str, path: str = "<string>") -> Program:
     """Lay out a listing given as text; INCLUDEs are relative to `path`'s directory."""
     files = [path]
-    statements = _follow(parse_text(text, path), Path(path), files, ())
-    return _Layout(path, statements, files).run()
+    warnings: list[str] = []
+    statements = _follow(parse_text(text, path, warnings), Path(path), files, (), warnings)
+    return _Layout(path, statements, files, warnings).run()
 
 
-def _expand(path: Path, files: list[str], stack: tuple[Path, ...],
+def _expand(path: Path, files: list[str], stack: tuple[Path, ...], warnings: list[str],
             loc: SourceLoc | None = None) -> list[ast.Statement]:
     resolved = path.resolve()
     if resolved in stack:
         raise MasmError(f"{path} INCLUDEs itself", loc)
+    if path.is_dir():
+        raise MasmError(f"{path} is a directory, not a listing", loc,
+                        "INCLUDE names a file" if loc else "give the .asm file inside it")
     if not path.is_file():
         raise MasmError(f"cannot find {path}", loc, "INCLUDE paths are relative to the file "
                         "that includes them" if loc else "")
     files.append(str(path))
-    return _follow(parse_file(path), path, files, (*stack, resolved))
+    return _follow(parse_file(path, warnings), path, files, (*stack, resolved), warnings)
 
 
 def _follow(statements: list[ast.Statement], path: Path, files: list[str],
-            stack: tuple[Path, ...]) -> list[ast.Statement]:
+            stack: tuple[Path, ...], warnings: list[str]) -> list[ast.Statement]:
     out: list[ast.Statement] = []
     for st in statements:
         if isinstance(st, ast.Include):
-            out.extend(_expand(path.parent / st.filename, files, stack, st.loc))
+            out.extend(_expand(path.parent / st.filename, files, stack, warnings, st.loc))
         else:
             out.append(st)
     return out
@@ -127,10 +132,12 @@ class _Item:
 
 
 class _Layout:
-    def __init__(self, path: str, statements: list[ast.Statement], files: list[str]):
+    def __init__(self, path: str, statements: list[ast.Statement], files: list[str],
+                 warnings: list[str]):
         self.path = path
         self.statements = statements
         self.files = files
+        self.warnings = warnings
         self.segments: dict[str, _Seg] = {}
         self.items: list[_Item] = []
         self.labels: dict[str, _Item] = {}  # lower-case name -> defining item
@@ -458,7 +465,7 @@ class _Layout:
         if entry is not None and entry.lower() not in self.labels:
             raise MasmError(f"END names {entry}, which is not defined", None)
         return Program(self.path, instructions, list(images.values()), symbols, procs,
-                       data_items, entry, self.files)
+                       data_items, entry, self.files, self.warnings)
 
 
 def _real_text(x) -> str | None:

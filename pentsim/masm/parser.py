@@ -17,6 +17,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
 
 from pentsim.masm import ast
 from pentsim.masm.errors import MasmError, SourceLoc
+from pentsim.masm.source import cut_after_end, read_listing
 
 _REGION_BEGIN = re.compile(r";\s*PMMX-BEGIN\b\s*(\S*)", re.IGNORECASE)
 _REGION_END = re.compile(r";\s*PMMX-END\b", re.IGNORECASE)
@@ -41,8 +42,15 @@ def _lark() -> Lark:
     )
 
 
-def parse_text(text: str, path: str = "<string>") -> list[ast.Statement]:
-    """Parse one listing (without following INCLUDEs) into statements in source order."""
+def parse_text(text: str, path: str = "<string>",
+               warnings: list[str] | None = None) -> list[ast.Statement]:
+    """Parse one listing (without following INCLUDEs) into statements in source order.
+
+    Text after the END line is not parsed: MASM ignores it, and a warning (appended to
+    `warnings`) says where it starts."""
+    text, after_end = cut_after_end(text)
+    if after_end is not None and warnings is not None:
+        warnings.append(f"{path}:{after_end}:1: text after END is ignored (as MASM ignores it)")
     lines = text.splitlines()
     if not text.endswith("\n"):
         text += "\n"
@@ -57,13 +65,9 @@ def parse_text(text: str, path: str = "<string>") -> list[ast.Statement]:
         raise _syntax_error(e, path, lines) from None
 
 
-def parse_file(path: str | Path) -> list[ast.Statement]:
-    """Parse the file at `path`; an unreadable file is a MasmError too."""
-    try:
-        text = Path(path).read_text(encoding="latin-1")
-    except OSError as e:
-        raise MasmError(f"cannot read {path}: {e.strerror}") from None
-    return parse_text(text, str(path))
+def parse_file(path: str | Path, warnings: list[str] | None = None) -> list[ast.Statement]:
+    """Parse the file at `path`; a file that is not a listing is a MasmError too."""
+    return parse_text(read_listing(path), str(path), warnings)
 
 
 def _expected(names: set[str]) -> str:

@@ -184,6 +184,7 @@ class Program:
     data_items: list[DataItem]
     entry: str | None = None
     files: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)  # `file:line:col: text` for the user
 
     def run(self, entry: str | None = None, **options):
         """Run `entry` once from a fresh machine; see `pentsim.exec.run` for the options."""

@@ -12,8 +12,8 @@
 PUBLIC zbuf_section2_z_in
 
 .DATA
-high_z      DQ  0001180000110000h
-low_z       DQ  0001080000100000h
+high_z      DQ  0011800000110000h
+low_z       DQ  0010800000100000h
 z_inc       DQ  0002000000020000h
 screen      DW  4 DUP(0)
 zbuf        DW  4 DUP(7FFFh)
