@@ -7,7 +7,8 @@ import pytest
 from pentsim.cli import main
 from pentsim.masm import MasmError, assemble
 
-TEXT = ".586\r\n.MODEL FLAT\r\n.DATA\r\ns DB 'é', 0\r\n.CODE\r\nf PROC\r\n    ret\r\nf ENDP\r\nEND\r\n"
+TEXT = (".586\r\n.MODEL FLAT\r\n.DATA\r\ns DB 'é', 0\r\n.CODE\r\nf PROC\r\n    ret\r\n"
+        "f ENDP\r\nEND\r\n")
 
 
 def _write(tmp_path, data: bytes, name: str = "t.asm"):
