@@ -17,15 +17,15 @@ from pentsim.charts import simulator as chart_commands
 from pentsim.charts.methods import add_methods_parser
 from pentsim.cli_args import assignments, at_least, negative_values_attached, number
 from pentsim.exec.machine import DEFAULT_MAX_STEPS
-from pentsim.exec.run import Run, run
+from pentsim.exec.run import run
 from pentsim.expect import NoExpectations, check, expectation_path
-from pentsim.isa import f80, registers
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
 from pentsim.render import command as render_command
 from pentsim.report.data import summaries
 from pentsim.report.schema import report_json
+from pentsim.report.state import state_json, state_text
 from pentsim.report.text import summary_text, table_text, timeline_text
 from pentsim.timing import MODELS, RULES, Options, time_call
 
@@ -68,60 +68,10 @@ def _run(args: argparse.Namespace) -> int:
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
-        print(json.dumps(_run_json(result), indent=2))
+        print(json.dumps(state_json(result), indent=2))
     else:
-        sys.stdout.write(_run_text(result))
+        sys.stdout.write(state_text(result))
     return 0
-
-
-def _run_json(result: Run) -> dict:
-    regs = result.regs
-    width = {"eflags": 8, "fpu_cw": 4, "fpu_sw": 4, "fpu_tags": 4}
-    shown = {}
-    for name, value in regs.items():
-        digits = 16 if name.startswith("mm") else 20 if name.startswith("st") else \
-            width.get(name, 8)
-        shown[name] = f"0x{value:0{digits}x}"
-    memory = {d.name: result.memory(d.name).hex(" ")
-              for d in result.program.data_items if d.name}
-    return {"regs": shown, "memory": memory, "steps": result.steps,
-            "warnings": result.warnings}
-
-
-def _run_text(result: Run) -> str:
-    regs, changed = result.regs, result.changed()
-    tags = result.machine.state.tags
-    top = result.machine.state.top
-    lines = [f"{result.program.path}: {result.steps} instructions executed; the entry "
-             "returned", "registers (* = changed by the run):"]
-
-    def cell(name: str, text: str) -> str:
-        return f"{'*' if name in changed else ' '} {name:<6} {text}"
-
-    lines += ["  ".join(cell(n, f"{regs[n]:08x}") for n in registers.GPR32[i:i + 4])
-              for i in (0, 4)]
-    lines += ["  ".join(cell(f"mm{i}", f"{regs[f'mm{i}']:016x}") for i in range(j, j + 4))
-              for j in (0, 4)]
-    for j in range(8):
-        empty = tags[(top + j) & 7] == 3
-        value = "empty" if empty else f"{regs[f'st{j}']:020x}  {f80.to_float(regs[f'st{j}'])!r}"
-        lines.append(cell(f"st{j}", value))
-    flags = regs["eflags"]
-    names = " ".join(n for n, bit in (("CF", 1), ("PF", 4), ("AF", 16), ("ZF", 64),
-                                      ("SF", 128), ("DF", 1024), ("OF", 2048)) if flags & bit)
-    lines.append(cell("eflags", f"{flags:08x} [{names}]"))
-    lines.append(cell("fpu_cw", f"{regs['fpu_cw']:04x}") + "  " +
-                 cell("fpu_sw", f"{regs['fpu_sw']:04x}") + "  " +
-                 cell("fpu_tags", f"{regs['fpu_tags']:04x}"))
-    lines.append("memory:")
-    for d in result.program.data_items:
-        if not d.name:
-            continue
-        data = result.memory(d.name)
-        for k in range(0, max(len(data), 1), 16):
-            label = f"{d.name} ({d.kind.upper()}, {len(data)} bytes)" if k == 0 else ""
-            lines.append(f"  {d.address + k:08X}  {data[k:k + 16].hex(' '):<47}  {label}")
-    return "\n".join(lines) + "\n"
 
 
 def _inputs(args: argparse.Namespace) -> tuple[dict, dict, list[int]]:

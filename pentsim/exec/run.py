@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pentsim.exec.machine import DEFAULT_MAX_STEPS, Machine, Trace
+from pentsim.exec.state import TAG_EMPTY
 from pentsim.isa import f80, registers
 from pentsim.masm.program import Program
 
@@ -21,6 +22,15 @@ def register_values(machine: Machine) -> dict[str, int]:
     values.update({f"st{j}": st.st(j) for j in range(8)})
     values.update(fpu_cw=st.cw, fpu_sw=st.status_word(), fpu_tags=st.tag_word())
     return values
+
+
+def st_tags(values: Mapping[str, int]) -> list[int]:
+    """The tags of ST(0) … ST(7) (0 valid, 1 zero, 2 special, 3 empty) from the tag word
+    and the TOP field of the status word in `values` (as `register_values` gives them)."""
+    if "fpu_tags" not in values:
+        return [TAG_EMPTY] * 8
+    top = (values.get("fpu_sw", 0) >> 11) & 7
+    return [(values["fpu_tags"] >> (2 * ((top + j) & 7))) & 3 for j in range(8)]
 
 
 @dataclass
@@ -42,9 +52,19 @@ class Run:
         return register_values(self.machine)
 
     def changed(self) -> set[str]:
-        """Names of registers whose value differs from the start of the call."""
+        """Names of registers the call changed. ST(i) counts as changed when its tag did
+        (it was filled or emptied) or when it holds a value both before and after and the
+        value differs: the bits of an empty register mean nothing (MMX code leaves them
+        behind, EMMS empties the tags), so a change to them is no change to ST(i)."""
         now = self.regs
-        return {k for k, v in now.items() if self.initial.get(k) != v}
+        out = {k for k, v in now.items() if not k.startswith("st") and self.initial.get(k) != v}
+        before, after = st_tags(self.initial), st_tags(now)
+        for j in range(8):
+            name = f"st{j}"
+            if before[j] != after[j] or (after[j] != TAG_EMPTY and
+                                         self.initial.get(name) != now[name]):
+                out.add(name)
+        return out
 
     def memory(self, symbol: str | int, size: int | None = None) -> bytes:
         return self.machine.read(symbol, size)
