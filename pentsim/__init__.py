@@ -5,6 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from pentsim.masm import MasmError, Program, assemble
+from pentsim.masm.errors import PentsimError
+
+__version__ = "0.1.0"  # the one place the version is written; pyproject.toml reads it
 
 
 def load(path: str | Path) -> Program:
@@ -12,4 +15,4 @@ def load(path: str | Path) -> Program:
     return assemble(path)
 
 
-__all__ = ["MasmError", "Program", "load"]
+__all__ = ["MasmError", "PentsimError", "Program", "__version__", "load"]

@@ -13,6 +13,7 @@ import json
 import sys
 from collections.abc import Sequence
 
+from pentsim import __version__
 from pentsim.charts import simulator as chart_commands
 from pentsim.charts.methods import add_methods_parser
 from pentsim.cli_args import assignments, at_least, negative_values_attached, number
@@ -149,6 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="A cycle-approximate Pentium MMX (P55C) simulator for MASM listings.",
         epilog="Run 'pentsim COMMAND --help' for the options of one command.",
     )
+    parser.add_argument("--version", action="version", version=f"pentsim {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     p = commands.add_parser(

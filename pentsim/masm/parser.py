@@ -38,7 +38,7 @@ _EXPECTED_NAMES = {
 def _lark() -> Lark:
     return Lark.open(
         "grammar.lark", rel_to=__file__, parser="lalr", lexer="contextual",
-        propagate_positions=True, maybe_placeholders=True, cache=False,
+        maybe_placeholders=True, cache=False,  # positions come from the tokens
     )
 
 
