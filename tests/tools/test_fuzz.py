@@ -1,0 +1,54 @@
+"""The fuzzer, run as the suite runs it: 10,000 mutated listings and 1,000 command lines,
+no traceback and no hang. Marked `fuzz` (skip with `-m "not fuzz"`); CI runs it.
+
+Replay a failure with `python3 -m tools.fuzz --seed SEED --only N` (the message says
+which). `python3 -m tools.fuzz --benchmark` runs 100,000 cases over every listing.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from tools import fuzz
+
+SEED = 2026
+pytestmark = pytest.mark.fuzz
+
+
+def test_mutated_listings_give_messages_not_tracebacks():
+    outcome = fuzz.Outcome()
+    fuzz.fuzz_listings(10_000, SEED, True, outcome)
+    assert outcome.cases == 10_000
+    assert (outcome.tracebacks, outcome.hangs) == (0, 0), "\n".join(outcome.failures)
+    # the mutations leave enough listings intact that the later stages are reached too
+    assert outcome.assembled > 2_000 and outcome.ran > 1_000
+
+
+def test_random_command_lines_give_messages_not_tracebacks(tmp_path):
+    outcome = fuzz.Outcome()
+    fuzz.fuzz_command_lines(1_000, SEED, outcome, tmp_path)
+    assert (outcome.tracebacks, outcome.hangs) == (0, 0), "\n".join(outcome.failures)
+    assert outcome.ran > 100  # some command lines are valid and succeed
+
+
+def test_a_traceback_is_counted_and_replayable(monkeypatch):
+    """The harness itself: a crash in the code under test is caught, counted and named."""
+    def crash(_top, _outcome):
+        raise IndexError("boom")
+    monkeypatch.setattr(fuzz, "listing_case", crash)
+    outcome = fuzz.Outcome()
+    fuzz.fuzz_listings(3, SEED, True, outcome)
+    assert outcome.tracebacks == 3
+    assert "IndexError: boom" in outcome.failures[0] and f"seed {SEED}" in outcome.failures[0]
+
+
+def test_a_hang_is_counted(monkeypatch):
+    monkeypatch.setattr(fuzz, "TIME_LIMIT", 0.05)
+
+    def spin(_top, _outcome):
+        while True:
+            pass
+    monkeypatch.setattr(fuzz, "listing_case", spin)
+    outcome = fuzz.Outcome()
+    fuzz.fuzz_listings(2, SEED, True, outcome)
+    assert outcome.hangs == 2 and outcome.tracebacks == 0
