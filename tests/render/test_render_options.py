@@ -51,8 +51,7 @@ def test_the_extension_chooses_the_format(tmp_path, suffix, format_):
 
 @pytest.mark.parametrize("texture", ["noise", "fbm", "marble"])
 def test_variant_applies_to_wood_only(no_render, texture):
-    with pytest.raises(PentsimError, match=f"--variant linear applies to wood only, not "
-                                           f"{texture}"):
+    with pytest.raises(PentsimError, match=f"--variant linear does not apply to {texture}"):
         _run(["render", texture, "--variant", "linear"])
 
 
