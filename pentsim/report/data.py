@@ -28,6 +28,7 @@ class Row:
     reasons: Counter = field(default_factory=Counter)
     last: Issue | None = None
     partner_line: int | None = None
+    partner: Instr | None = None  # the instruction it last paired with
 
 
 @dataclass
@@ -83,7 +84,7 @@ def summarize(timeline: Timeline, name: str | None = None,
     rows: dict[int, Row] = {}
     instructions = paired = clocks = slots2 = slots1 = 0
     stalls: Counter = Counter()
-    lines = {i.step: i.instr.loc.line for i in issues}
+    partners = {i.step: i.instr for i in issues}
     for start, end in spans:
         first = issues[start].clock if name is not None else 0
         after = issues[end].clock if end < len(issues) else timeline.end
@@ -110,12 +111,13 @@ def summarize(timeline: Timeline, name: str | None = None,
             if issue.partner is not None:
                 paired += 1
                 row.paired += 1
-                row.partner_line = lines.get(issue.partner)
+                row.partner = partners.get(issue.partner)
+                row.partner_line = row.partner.loc.line if row.partner else None
             else:
-                row.partner_line = None
+                row.partner_line = row.partner = None
             for s in issue.stalls:
                 row.stall_clocks += s.clocks
-                row.reasons[f"waited {s.clocks}: {s.detail}"] += 1
+                row.reasons[f"waited {s.clocks}: {s.reason}: {s.detail}"] += 1
             if issue.unpaired:
                 row.reasons[f"alone: {issue.unpaired}"] += 1
     ordered = sorted(rows.values(), key=lambda r: r.instr.index)

@@ -23,22 +23,33 @@ def summary_text(s: Summary) -> str:
 
 def table_text(s: Summary) -> str:
     """One line per static instruction: where its last execution issued and why it waited."""
-    head = f"{'addr':>8} {'source':<22} {'instruction':<34} {'pipe':<4} {'with':>5} " \
+    files = {row.instr.loc.path for row in s.rows}
+    partners = {row.instr.index: _where(row.partner, len(files) > 1) for row in s.rows
+                if row.partner is not None}
+    width = max([5, *map(len, partners.values())])
+    head = f"{'addr':>8} {'source':<22} {'instruction':<34} {'pipe':<4} {'with':>{width}} " \
            f"{'issue':>6} {'stall':>5}  reasons"
     out = [head, "-" * len(head)]
     for row in s.rows:
         last = row.last
         pipe = last.pipe if last else ""
-        partner = str(row.partner_line) if row.partner_line else ""
+        partner = partners.get(row.instr.index, "")
         counts = f"  [{row.executions} runs: U {row.u}, V {row.v}]" if row.executions > 1 \
             else ""
         reasons = "; ".join(r + (f" (x{n})" if n > 1 else "") for r, n in
                             row.reasons.most_common(3))
         where = f"{row.instr.loc.path.rsplit('/', 1)[-1]}:{row.instr.loc.line}"
         out.append(f"{row.instr.address:08X} {where:<22.22} {row.instr.text:<34.34} "
-                   f"{pipe:<4} {partner:>5} {last.clock if last else '':>6} "
+                   f"{pipe:<4} {partner:>{width}} {last.clock if last else '':>6} "
                    f"{row.stall_clocks:>5}  {reasons}{counts}")
     return "\n".join(out)
+
+
+def _where(instr, many_files: bool) -> str:
+    """The partner column: its line, or `file:line` when the rows span several files."""
+    if many_files:
+        return f"{instr.loc.path.rsplit('/', 1)[-1]}:{instr.loc.line}"
+    return str(instr.loc.line)
 
 
 def timeline_text(timeline: Timeline, limit: int = 200) -> str:
@@ -52,7 +63,7 @@ def timeline_text(timeline: Timeline, limit: int = 200) -> str:
         v = issues[i + 1] if i + 1 < len(issues) and issues[i + 1].pipe == "V" else None
         waited = [st for st in u.stalls + (v.stalls if v else ())]
         if waited:
-            why = ", ".join(f"{st.detail} ({st.clocks})" for st in waited)
+            why = ", ".join(f"{st.reason}: {st.detail} ({st.clocks})" for st in waited)
             out.append(f"{'':>6}  ... {u.stall_clocks + (v.stall_clocks if v else 0)} stall "
                        f"clock(s): {why}")
         out.append(f"{u.clock:>6}  {u.instr.text:<36.36} {v.instr.text if v else '':<36.36}")

@@ -19,10 +19,12 @@ from pentsim.exec.machine import Trace
 from pentsim.isa.mnemonics import MMX
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
+from pentsim.timing import reasons
 from pentsim.timing.branch import P5Predictor, PmmxPredictor
 from pentsim.timing.cache import Cache
 from pentsim.timing.classes import timing_class
 from pentsim.timing.options import RULES, Options
+from pentsim.timing.reasons import Places
 from pentsim.timing.static import StaticInfo, static_table
 from pentsim.timing.timeline import Stall, Timeline
 
@@ -58,6 +60,7 @@ class P55CModel:
 
     def __init__(self, program: Program, options: Options | None = None):
         self.program = program
+        self.places = Places(program)  # how reasons name instructions and addresses
         self.opt = options or Options()
         if not self.opt.p55c and any(i.mnemonic in MMX for i in program.instructions):
             raise PentsimError("the P54C has no MMX instructions; use --cpu p55c")
@@ -81,6 +84,7 @@ class P55CModel:
         # registers each instruction writes -> whether as a stack op (no AGI on ESP after it)
         self.written = [{reg: s.stack_writer and reg == "esp" for reg in s.writes}
                         for s in self.info]
+        self.writer_names = [self.places.of(s.instr) for s in self.info]
 
     # ---- the run ----------------------------------------------------------------------
     def run(self, trace: Trace) -> Timeline:
@@ -156,67 +160,69 @@ class P55CModel:
         before), so the run loop caches it per pair of instructions.
         """
         on, p55c = self.on.__getitem__, self.opt.p55c
+        this, nxt = u.instr.mnemonic.upper(), self.places.inside(v.instr)
         if u.kind in _BRANCHES:
-            return "a branch issued in U runs alone"
+            return reasons.branch(nxt)
         if u.family == "x87" or v.family == "x87":
             return self._fp_pair_reason(u, v)
         if on("pair.classes"):
             if u.tc.pairing not in ("UV", "PU"):
-                return f"{u.instr.mnemonic.upper()} never pairs (NP)" if u.tc.pairing == "NP" \
-                    else f"{u.instr.mnemonic.upper()} pairs only in V"
+                return reasons.never_pairs(this, nxt) if u.tc.pairing == "NP" else \
+                    reasons.only_in_v(this, nxt)
             if v.tc.pairing not in ("UV", "PV"):
-                name = v.instr.mnemonic.upper()
-                return f"next ({name}) never pairs (NP)" if v.tc.pairing == "NP" else \
-                    f"next ({name}) pairs only in U"
+                return reasons.next_never_pairs(nxt) if v.tc.pairing == "NP" else \
+                    reasons.next_only_in_u(nxt)
         if on("mmx.external"):
             if v.tc.mmx_external:
-                return f"U-only: next ({v.instr.mnemonic.upper()}) accesses memory or a GPR"
+                return reasons.next_mmx_external(nxt)
             if u.tc.mmx_external and v.family != "mmx":
-                return "U-only: MMX memory access pairs only with a register-only MMX instruction"
-        if on("pair.disp_imm") and (v.disp_and_imm or (not p55c and u.disp_and_imm)):
-            return "displacement and immediate: U only" if p55c else \
-                "displacement and immediate: does not pair"
+                return reasons.mmx_external(this, nxt)
+        if on("pair.disp_imm") and v.disp_and_imm:
+            return reasons.displacement_and_immediate(nxt, p55c)
+        if on("pair.disp_imm") and not p55c and u.disp_and_imm:
+            return reasons.this_displacement_and_immediate(this, nxt)
         if on("pair.prefix"):
             reason = self._prefix_reason(u, v)
             if reason:
                 return reason
         if on("pair.first_time") and not p55c and u.instr.index not in self.seen \
                 and u.length != 1:
-            return "first execution: pairs only after a 1-byte instruction (P54C)"
+            return reasons.first_execution(this, u.length, nxt)
         if on("mmx.units") and u.tc.unit is not None and u.tc.unit == v.tc.unit:
-            return f"{u.tc.unit} busy (one MMX {u.tc.unit})"
+            return reasons.unit_busy(u.tc.unit, nxt)
         if on("pair.deps"):
             return self._dependency_reason(u, v)
         return None
 
     def _prefix_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
         if self.opt.p55c:
-            if v.seg_prefixes or v.other_prefixes:
-                return "next has a segment/REP prefix: U only"
-            return None
-        prefixed = v.op66 or v.seg_prefixes or v.other_prefixes or \
-            (v.has_0f and v.kind != "jcc")
-        return "next has a prefix (or 0Fh): U only on the P54C" if prefixed else None
+            prefixed = v.seg_prefixes or v.other_prefixes
+        else:
+            prefixed = v.op66 or v.seg_prefixes or v.other_prefixes or \
+                (v.has_0f and v.kind != "jcc")
+        return reasons.next_prefixed(self.places.inside(v.instr), self.opt.p55c) if prefixed \
+            else None
 
     def _dependency_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
         stack_pair = u.stack_op and v.stack_op and (u.kind, v.kind) in (
             ("push", "push"), ("push", "call"), ("pop", "pop"))
+        nxt = self.places.line(v.instr)
         for reg in sorted(u.writes):
             if stack_pair and reg == "esp":
                 continue
             if reg in v.reads:
-                return f"RAW {reg.upper()} from line {u.instr.loc.line}"
+                return reasons.reads_what_this_writes(reg.upper(), nxt)
             if reg in v.writes:
-                return f"WAW {reg.upper()} with line {u.instr.loc.line}"
+                return reasons.writes_what_this_writes(reg.upper(), nxt)
         if u.flags_written & v.flags_read and v.kind != "jcc":
-            return f"RAW flags from line {u.instr.loc.line}"
+            return reasons.reads_flags(nxt)
         return None
 
     def _fp_pair_reason(self, u: StaticInfo, v: StaticInfo) -> str | None:
         if v.instr.mnemonic == "fxch" and self.on["x87.fxch"] and \
                 u.instr.mnemonic in _FXCH_PARTNERS:
             return None
-        return "x87 instructions pair only as FLD/FADD/FMUL/… + FXCH"
+        return reasons.x87_pairing(self.places.inside(v.instr))
 
     # ---- when a slot can start --------------------------------------------------------
     def _start(self, members: list[int], steps) -> tuple[int, list[list[Stall]]]:
@@ -255,7 +261,9 @@ class P55CModel:
             if agi and s.address_regs:
                 reg = self._agi(s)
                 if reg:  # one clock for the whole slot (lockstep)
-                    stalls[j].append(Stall("AGI", 1, f"AGI {reg.upper()}"))
+                    writer = self.ready.get(reg)
+                    stalls[j].append(Stall("AGI", 1, reasons.agi(
+                        reg.upper(), writer[1] if writer else None)))
                     start += 1
                     agi = False
             j += 1
@@ -288,15 +296,18 @@ class P55CModel:
                     if reg == src and early:
                         ready += 1
                     if ready > start:
-                        code = "store data not ready" if reg == src else "latency"
-                        stalls.append(Stall(code, ready - start,
-                                            f"RAW {reg.upper()} from line {line}"))
+                        if reg == src:
+                            stalls.append(Stall("store data not ready", ready - start,
+                                                reasons.store_data_late(reg.upper(), line)))
+                        else:
+                            stalls.append(Stall("latency", ready - start,
+                                                reasons.operand_late(reg.upper(), line)))
                         start = ready
         if src is not None and early and src not in late and src in self.ready:
             ready, line = self.ready[src]
             if ready + 1 > start:
                 stalls.append(Stall("store data not ready", ready + 1 - start,
-                                    f"RAW {src.upper()} from line {line}"))
+                                    reasons.store_data_late(src.upper(), line)))
                 start = ready + 1
         return start
 
@@ -321,7 +332,8 @@ class P55CModel:
                 ready += 1
             if ready > start:
                 code = "store data not ready" if s.tc.store_early else "latency"
-                stalls.append(Stall(code, ready - start, f"RAW ST({i})"))
+                stalls.append(Stall(code, ready - start,
+                                    reasons.x87_operand_late(i, s.tc.store_early)))
                 start = ready
         return start
 
@@ -352,7 +364,8 @@ class P55CModel:
             for address, size, write in steps[member][1]:
                 extra = None
                 if aligned_rule and not _aligned(address, size):
-                    extra = Stall("misaligned", 3, f"{size}-byte access at {address:#x}")
+                    extra = Stall("misaligned", 3,
+                                  reasons.misaligned(size, self.places.address(address)))
                     extras = extras or [[], []]
                     extras[j].append(extra)
                 if not cache_rule:
@@ -363,13 +376,15 @@ class P55CModel:
                 elif self.dcache.read(address, size):
                     extras = extras or [[], []]
                     extras[j].append(Stall("D-cache miss", self.opt.miss_clocks,
-                                           f"read at {address:#x}"))
+                                           reasons.read_miss(self.places.address(address))))
         if extras is not None:
             start += self._combined_extra(extras, stalls)
         if len(members) == 2 and on["imperfect.bank"]:
             a, b = steps[members[0]][1], steps[members[1]][1]
             if a and b and any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in a for y in b):
-                stalls[1].append(Stall("bank conflict", 1, "both halves use one cache bank"))
+                partner = self.info[steps[members[0]][0]].instr
+                stalls[1].append(Stall("bank conflict", 1,
+                                       reasons.bank_conflict(self.places.inside(partner))))
                 start += 1
         return start
 
@@ -505,7 +520,7 @@ class P55CModel:
             if p54c:
                 self.seen.add(index)
             if s.writes:
-                line = s.instr.loc.line
+                line = self.writer_names[index]  # how a later stall names this writer
                 entry = (end, line)
                 if s.tc.unit == "multiplier" and self.on["mmx.multiply_latency"]:
                     slow = (start + s.tc.result_latency, line)
@@ -523,8 +538,8 @@ class P55CModel:
                     clocks = self._branch(s, nxt, pipe="UV"[j])
                     if clocks:
                         penalty = clocks
-                        self.penalty = (clocks, f"mispredicted {s.instr.mnemonic.upper()} at "
-                                                f"line {s.instr.loc.line}")
+                        self.penalty = (clocks, reasons.mispredicted(
+                            self.places.line(s.instr), s.instr.mnemonic.upper()))
                 continue
             if s.family == "x87":
                 self._commit_fp(s, start)

@@ -38,7 +38,7 @@ STALL_RULES: dict[str, tuple[str, ...]] = {
 class Stall:
     reason: str  # a code, e.g. "AGI", "latency", "D-cache miss"
     clocks: int
-    detail: str  # for the reader, e.g. "AGI ESI", "RAW MM4 from line 12"
+    detail: str  # for the reader, e.g. "stores MM4, which line 12 (PADDB) writes; …"
 
 
 @dataclass(slots=True)

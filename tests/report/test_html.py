@@ -47,14 +47,15 @@ def test_cli_html_to_a_missing_directory_is_a_clear_error(tmp_path, capsys):
 @pytest.mark.parametrize("listing", ["zbuf_part2", "zbuf_scanline", "zbuf_part34"])
 @pytest.mark.parametrize("warm", [False, True])
 def test_the_waited_on_instruction_is_the_writer_the_model_names(listing, warm):
-    # The model's detail says "RAW MM1 from line 53" from its own register bookkeeping;
-    # the page finds the writer by searching the trace backwards. They must agree.
+    # The model's detail says "stores MM1, which zbuf_section2.inc:53 (POR) writes" from its
+    # own register bookkeeping; the page finds the writer by searching the trace backwards.
+    # They must agree.
     report = pentsim.load(ROOT / f"asm/article/{listing}.asm").report(warm=warm, steps=False)
     data = page_data(report)
     checked = 0
     for issue in data["issues"]:
         for _code, _, detail, waited in issue[5]:
-            named = re.search(r"from line (\d+)", data["strings"][detail])
+            named = re.search(r"which (?:line |[\w.]+:)(\d+) \(", data["strings"][detail])
             if named:
                 assert waited >= 0, data["strings"][detail]
                 assert data["instrs"][data["issues"][waited][0]][2] == int(named.group(1))

@@ -150,6 +150,14 @@ def assert_alone(r: Run, u: int, *because: str) -> None:
         assert word.lower() in reason.lower(), f"{word!r} not in unpaired reason {reason!r}"
 
 
+def agi_register(issue: Issue) -> str:
+    """The register named by the single AGI stall of `issue` ("EBX forms this one's address,
+    which line 12 (ADD) wrote in the clock before")."""
+    detail = only_stall(issue, "AGI").detail
+    assert detail.endswith("in the clock before"), detail
+    return detail.split()[0]
+
+
 def only_stall(issue: Issue, reason: str) -> Stall:
     """The single stall of `issue`, which must have `reason`."""
     assert len(issue.stalls) == 1, issue.stalls

@@ -33,7 +33,7 @@ def agi_on(step: int, register: str) -> Callable[[Run], None]:
     """A 1-clock AGI on `step` naming `register`."""
     def check(r: Run) -> None:
         stall = only_stall(r[step], "AGI")
-        assert stall.clocks == 1 and stall.detail == f"AGI {register}"
+        assert stall.clocks == 1 and stall.detail.startswith(f"{register} forms this one's address")
     return check
 
 

@@ -252,7 +252,7 @@ def test_p5_btb_alternating_branch_mispredicts_half():
 def test_agi_examples_on_the_p5(body: str, step: int, register: str):
     r = p5(body, tail="s: ret 8")
     stall = only_stall(r[step], "AGI")
-    assert stall.clocks == 1 and stall.detail == f"AGI {register}"
+    assert stall.clocks == 1 and stall.detail.startswith(f"{register} forms this one's address")
 
 
 @pytest.mark.parametrize("body", ["mov eax, [ebx+4]\nadd ebx, 4", "test ebx, ebx\nmov eax, [ebx]",

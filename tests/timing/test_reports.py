@@ -44,17 +44,22 @@ def test_rows_carry_a_reason_for_every_stall_and_every_failure_to_pair():
     # ADD ESI: U-only. NEG (NP) puts PSLLW in U; PSLLW / PUNPCKLBW: shifter. PUNPCKLBW /
     # PADDB MM4 pair; MOVQ [EDI],MM4 right after it waits 1 for its data.
     s = summarize(run(REASONS_BODY).timeline)
-    assert _row(s, "add ebx").reasons == {f"alone: RAW EBX from line {body_line(0)}": 1}
-    assert _row(s, "mov eax").reasons["waited 1: AGI EBX"] == 1
+    assert _row(s, "add ebx").reasons == {
+        f"alone: RAW EBX: the next instruction (line {body_line(1)}) reads EBX, which this one "
+        "writes": 1}
+    assert _row(s, "mov eax").reasons[
+        f"waited 1: AGI: EBX forms this one's address, which line {body_line(0)} (ADD) wrote "
+        "in the clock before"] == 1
     assert any("U-only" in k for k in _row(s, "movq mm0").reasons)
     assert any("shifter" in k for k in _row(s, "psllw").reasons)
     store = _row(s, "movq qword ptr [edi]")
-    assert f"waited 1: RAW MM4 from line {body_line(7)}" in store.reasons
+    assert (f"waited 1: store data not ready: stores MM4, which line {body_line(7)} (PADDB) "
+            "writes; a store needs its data a clock early") in store.reasons
     assert store.stall_clocks == 1
     assert s.stalls == {"AGI": 1, "store data not ready": 1}
     # The text table shows the same reasons.
     table = table_text(s)
-    assert "AGI EBX" in table and "shifter" in table and "RAW MM4" in table
+    assert "AGI: EBX forms" in table and "shifter" in table and "stores MM4" in table
 
 
 def test_cold_run_reasons_for_misses_and_mispredicts():
@@ -64,7 +69,11 @@ def test_cold_run_reasons_for_misses_and_mispredicts():
     r = run("    mov eax, [esi]\n    cmp eax, eax\n    je l1\n    nop\nl1: nop", disabled=())
     s = summarize(r.timeline)
     assert {"I-cache miss", "D-cache miss", "mispredict"} <= set(s.stalls)
-    assert any("mispredicted JE" in k for k in _row(s, "nop").reasons)
+    assert any("mispredict: JE at line" in k for k in _row(s, "nop").reasons)
+    # the missed read is named by symbol, as a fault names it
+    buf = r.program.symbols["buf"].value
+    assert f"waited 20: D-cache miss: read at buf ({buf:#010x}) missed the data cache" in \
+        _row(s, "mov eax").reasons
 
 
 # ---------------------------------------------------------------------------------------
@@ -253,12 +262,14 @@ def test_timeline_text_shows_both_lanes_and_the_stalls():
     lines = text.splitlines()
     pair = next(line for line in lines if "mov eax, 1" in line)
     assert "mov ecx, 2" in pair  # V lane on the same line
-    assert any("AGI EBX (1)" in line for line in lines)
+    assert any("AGI: EBX forms this one's address, which line" in line and "(1)" in line
+               for line in lines)
     assert lines[-1].split() == [str(r.end), "(end)"]
 
 
 def test_mispredict_reason_in_a_cold_report():
-    # Row reason for a mispredicted branch names it: "waited 5: mispredicted JE at line N".
+    # Row reason for a mispredicted branch names it: "waited 5: mispredict: JE at line N …".
     r = run("    cmp eax, eax\n    je l1\n    nop\nl1: nop", disabled=CACHES)
     s = summarize(r.timeline)
-    assert f"waited 5: mispredicted JE at line {body_line(1)}" in _row(s, "nop").reasons
+    assert f"waited 5: mispredict: JE at line {body_line(1)} was mispredicted" in \
+        _row(s, "nop").reasons

@@ -22,6 +22,7 @@ from pentsim.timing import RULES, Options
 from tests.timing import (
     CACHES,
     QUIET,
+    agi_register,
     assert_alone,
     assert_pair,
     body_line,
@@ -122,9 +123,9 @@ def test_pair_classes__short_accumulator_store_counts_as_writing_eax():
 
 def test_pair_deps__raw_and_waw_block_war_does_not():
     # Rule 2 [§2.3]: RAW and WAW block pairing, WAR is allowed; reads of the same register
-    # never conflict. The reason names the register and the line of the U instruction.
+    # never conflict. The reason names the register and the line of the next instruction.
     r = run("    mov eax, ebx\n    mov ecx, eax")
-    assert_alone(r, 0, "RAW EAX", f"line {body_line(0)}")
+    assert_alone(r, 0, "RAW EAX", f"next instruction (line {body_line(1)}) reads EAX")
     assert_alone(run("    mov eax, 1\n    mov eax, 2"), 0, "WAW EAX")
     assert_pair(run("    mov ebx, eax\n    mov eax, 2"), 0)  # WAR
     assert_pair(run("    mov ebx, eax\n    inc eax"), 0)  # WAR
@@ -361,21 +362,21 @@ def test_agi__base_register_written_in_the_previous_clock():
     # `ADD EBX,4 / MOV EAX,[EBX]`: RAW EBX (no pair), then 1 AGI clock: ADD 0, MOV 2.
     r = run("    add ebx, 4\n    mov eax, [ebx]")
     assert r.gap(0, 1) == 2
-    assert only_stall(r[1], "AGI").detail == "AGI EBX" and r[1].stall_clocks == 1
+    assert agi_register(r[1]) == "EBX" and r[1].stall_clocks == 1
 
 
 def test_agi__writer_in_the_v_pipe():
     # MOV ECX,EDX / ADD EBX,4 pair at 0 (the writer in V); MOV EAX,[EBX] at 1 + 1 AGI.
     r = run("    mov ecx, edx\n    add ebx, 4\n    mov eax, [ebx]")
     assert_pair(r, 0)
-    assert r.gap(0, 2) == 2 and only_stall(r[2], "AGI").detail == "AGI EBX"
+    assert r.gap(0, 2) == 2 and agi_register(r[2]) == "EBX"
 
 
 def test_agi__index_register_and_lea():
     # Both base and index registers count on the Pentium [VG]; LEA gets AGIs too:
     # `INC ESI / LEA EAX,[EBX+4*ESI]` [A00 §9].
     r = run("    inc esi\n    lea eax, [ebx+4*esi]")
-    assert r.gap(0, 1) == 2 and only_stall(r[1], "AGI").detail == "AGI ESI"
+    assert r.gap(0, 1) == 2 and agi_register(r[1]) == "ESI"
 
 
 def test_agi__no_stall_when_the_write_comes_after_the_use():
@@ -400,7 +401,7 @@ def test_agi__v_pipe_agi_delays_the_whole_pair():
     assert_pair(r, 0)
     assert_pair(r, 2)
     assert r.gap(0, 2) == 2
-    assert only_stall(r[3], "AGI").detail == "AGI EBX" and not r[2].stalls
+    assert agi_register(r[3]) == "EBX" and not r[2].stalls
 
 
 def test_agi__and_writes_test_does_not():
@@ -415,15 +416,15 @@ def test_agi__esp_explicit_write_before_implicit_users():
     # PUSH/POP/CALL/RET get an AGI when ESP was changed by MOV/ADD/SUB in the preceding
     # clock: `ADD ESP,4 / POP ESI` and `SUB ESP,4 / PUSH EAX` (RAW ESP, then 1 clock).
     r = run("    add esp, 4\n    pop esi\n    sub esp, 8")
-    assert r.gap(0, 1) == 2 and only_stall(r[1], "AGI").detail == "AGI ESP"
+    assert r.gap(0, 1) == 2 and agi_register(r[1]) == "ESP"
     r = run("    sub esp, 4\n    push eax\n    add esp, 8")
-    assert r.gap(0, 1) == 2 and only_stall(r[1], "AGI").detail == "AGI ESP"
+    assert r.gap(0, 1) == 2 and agi_register(r[1]) == "ESP"
 
 
 def test_agi__esp_after_mov_esp_ebp_before_ret():
     # `MOV ESP,EBP / RET`: AGI [A00 §9]. MOV EBP,ESP 0, NEG 1, MOV ESP,EBP 2, RET 4.
     r = run("    mov ebp, esp\n    neg eax\n    mov esp, ebp")
-    assert r.gap(2, 3) == 2 and only_stall(r[3], "AGI").detail == "AGI ESP"
+    assert r.gap(2, 3) == 2 and agi_register(r[3]) == "ESP"
 
 
 def test_agi__no_agi_after_push_pop_call_and_plain_ret():
@@ -448,14 +449,14 @@ def test_agi__ret_imm_changes_esp_unpredicted():
     r = run("    push ebx\n    push ebx\n    push ebx\n    call s\n    pop eax",
             tail="s: ret 8")
     assert r[4].instr.text.startswith("ret") and r[5].instr.text == "pop eax"
-    assert only_stall(r[5], "AGI").detail == "AGI ESP"
+    assert agi_register(r[5]) == "ESP"
 
 
 def test_agi__non_esp_register_written_by_pop():
     # Only ESP is predicted: POP ESI writes ESI like any instruction, so `POP ESI /
     # MOV EAX,[ESI]` (RAW ESI) has an AGI. ESI gets the pushed buffer address.
     r = run("    push esi\n    pop esi\n    mov eax, [esi]")
-    assert r.gap(1, 2) == 2 and only_stall(r[2], "AGI").detail == "AGI ESI"
+    assert r.gap(1, 2) == 2 and agi_register(r[2]) == "ESI"
 
 
 # ---------------------------------------------------------------------------------------
@@ -709,7 +710,7 @@ def test_branch_predict__return_stack_predicts_returns():
     # CALL pushes its return address on the RSB, so the RET (NP, 2 clocks) is predicted
     # even on a cold call: only the CALL (no BTB entry) mispredicts.
     r = run("    call s\n    nop", tail="s: ret", disabled=CACHES)
-    assert [s.detail.split()[1] for s in r.stalls("mispredict")] == ["CALL"]
+    assert [s.detail.split()[0] for s in r.stalls("mispredict")] == ["CALL"]
 
 
 def test_branch_predict__return_stack_has_four_entries():
