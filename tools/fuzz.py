@@ -273,9 +273,11 @@ def listing_case(top: Path, outcome: Outcome) -> None:
 
 
 def fuzz_listings(cases: int, seed: int, small_only: bool, outcome: Outcome,
-                  only: int | None = None) -> None:
+                  only: int | None = None, progress: int = 0) -> None:
+    """`cases` mutated listings (or case `only`); with `progress`, a line every that many."""
     seeds = listings(small_only)
     originals = {target: target.read_bytes() for target, _ in seeds}
+    start = time.perf_counter()
     with _CachedIncludes().installed() as files:
         for n in range(cases) if only is None else (only,):
             rng = random.Random(f"{seed}:{n}")
@@ -283,6 +285,9 @@ def fuzz_listings(cases: int, seed: int, small_only: bool, outcome: Outcome,
             files.target, files.data = target.resolve(), mutate(originals[target], rng)
             _timed(lambda p=top: listing_case(p, outcome),
                    outcome, f"listing case {n} (seed {seed}): {target.relative_to(ROOT)}")
+            if progress and outcome.cases % progress == 0:
+                print(f"  {outcome.cases:,} cases, {time.perf_counter() - start:.0f} s: "
+                      f"tracebacks {outcome.tracebacks}, hangs {outcome.hangs}", flush=True)
 
 
 # ---- command lines -----------------------------------------------------------------------
@@ -424,7 +429,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.mode in ("listings", "both"):
         outcome = Outcome()
         start = time.perf_counter()
-        fuzz_listings(cases, args.seed, small, outcome, args.only)
+        fuzz_listings(cases, args.seed, small, outcome, args.only,
+                      progress=5_000 if args.benchmark else 0)
         outcome.seconds = time.perf_counter() - start
         print(report("mutated listings" + ("" if small else " (every listing)"), outcome,
                      args.seed), flush=True)
