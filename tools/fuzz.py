@@ -16,8 +16,9 @@ argparse (`SystemExit` 2) passes too.
 
 Each case is made from its own seed (`seed`, case number), so a failure is replayed with
 `--seed S --only N`. The listing a mutation targets is parsed from its mutated text; the
-files it INCLUDEs, unchanged, are parsed once per process (`_CachedIncludes`), which is
-what makes thousands of cases a minute possible.
+files it INCLUDEs, unchanged, are parsed once per process (`_CachedIncludes`), and the
+encoder's results are remembered (`_remembered`), which is what makes thousands of cases a
+minute possible.
 
     python3 -m tools.fuzz [--cases N] [--seed S] [--mode listings|cli|both] [--all]
     python3 -m tools.fuzz --benchmark     # 100,000 mutated listings over every listing
@@ -233,11 +234,33 @@ class _CachedIncludes:
 
     @contextlib.contextmanager
     def installed(self) -> Iterator[_CachedIncludes]:
-        layout.parse_file = self
+        encode = layout.encode
+        layout.parse_file, layout.encode = self, _remembered(encode)
         try:
             yield self
         finally:
-            layout.parse_file = self.original
+            layout.parse_file, layout.encode = self.original, encode
+
+
+def _remembered(encode: Callable) -> Callable:
+    """`encode`, remembering its results: it is a pure function of the mnemonic, the
+    operands and the address (the location only goes into an error, which is not kept),
+    and the unmutated part of a listing asks for the same encodings case after case and
+    pass after pass of the layout."""
+    results: dict = {}
+
+    def remembered(mnemonic, ops, address, loc):
+        key = (mnemonic, ops, address)
+        try:
+            found = results.get(key)
+        except TypeError:  # an operand that cannot be a key: encode it every time
+            return encode(mnemonic, ops, address, loc)
+        if found is None:
+            found = results[key] = encode(mnemonic, ops, address, loc)
+            if len(results) > 200_000:
+                results.clear()
+        return found
+    return remembered
 
 
 def listing_case(top: Path, outcome: Outcome) -> None:
