@@ -16,13 +16,20 @@ from collections.abc import Sequence
 from pentsim import __version__
 from pentsim.charts import simulator as chart_commands
 from pentsim.charts.methods import add_methods_parser
-from pentsim.cli_args import assignments, at_least, negative_values_attached, number
+from pentsim.cli_args import (
+    assignments,
+    at_least,
+    memory_fitting,
+    negative_values_attached,
+    number,
+)
 from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.exec.run import run
 from pentsim.expect import NoExpectations, check, expectation_path
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
+from pentsim.masm.program import Program
 from pentsim.render import command as render_command
 from pentsim.report.report import timed_report
 from pentsim.report.state import state_json, state_text
@@ -61,7 +68,7 @@ def _parse(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     program = _assembled(args.file)
-    regs, memory, call_args = _inputs(args)
+    regs, memory, call_args = _inputs(args, program)
     result = run(program, args.entry, regs=regs, memory=memory, args=call_args,
                  max_steps=args.max_steps)
     for warning in result.warnings:
@@ -73,7 +80,7 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _inputs(args: argparse.Namespace) -> tuple[dict, dict, list[int]]:
+def _inputs(args: argparse.Namespace, program: Program) -> tuple[dict, dict, list[int]]:
     regs = {k: number(v) for k, v in assignments(args.set, "set").items()}
     memory = {}
     for name, value in assignments(args.mem, "mem").items():
@@ -81,7 +88,7 @@ def _inputs(args: argparse.Namespace) -> tuple[dict, dict, list[int]]:
             memory[name] = bytes.fromhex(value)
         except ValueError:
             raise PentsimError(f"--mem {name}=… wants hex bytes such as '00 00 20 40'") from None
-    return regs, memory, [number(a) for a in args.arg]
+    return regs, memory_fitting(program, memory), [number(a) for a in args.arg]
 
 
 def _list_rules() -> int:
@@ -98,7 +105,7 @@ def _report(args: argparse.Namespace) -> int:
     if not args.file:
         raise PentsimError("pentsim report needs a FILE (or --list-rules)")
     program = _assembled(args.file)
-    regs, memory, call_args = _inputs(args)
+    regs, memory, call_args = _inputs(args, program)
     options = Options(cpu=args.cpu, disabled=frozenset(args.no))
     report = timed_report(program, args.entry, args.model, options, args.warm, regs, memory,
                           call_args, args.max_steps, steps=bool(args.html))

@@ -13,6 +13,7 @@ import re
 from collections.abc import Callable, Sequence
 
 from pentsim.masm.errors import PentsimError
+from pentsim.masm.program import Program
 
 # a value that starts with '-' but is a number, in any spelling `number` accepts
 _NEGATIVE = re.compile(r"-(0[xXbBoO][0-9a-fA-F_]+|[0-9][0-9a-fA-F_]*[hH]?)$")
@@ -41,6 +42,19 @@ def assignments(items: list[str], what: str) -> dict[str, str]:
             raise PentsimError(f"--{what} {item}: the value after '=' is missing")
         out[name.strip()] = value.strip()
     return out
+
+
+def memory_fitting(program: Program, memory: dict[str, bytes]) -> dict[str, bytes]:
+    """`--mem` values checked against the symbols they name: bytes past the end of a data
+    symbol's definition would overwrite its neighbours, so they are refused."""
+    symbols = {s.name.lower(): s for s in program.symbols.values() if s.kind == "data"}
+    for name, data in memory.items():
+        symbol = symbols.get(name.lower())
+        if symbol is not None and symbol.length and len(data) > symbol.length:
+            raise PentsimError(f"--mem {name}: {len(data)} bytes, but {symbol.name} holds "
+                               f"{symbol.length}", "write at most that many; the bytes after "
+                               "it belong to the next symbol")
+    return memory
 
 
 def at_least(low: int, default: int | None = None) -> Callable[[str], int]:

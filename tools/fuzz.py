@@ -316,19 +316,26 @@ def fuzz_listings(cases: int, seed: int, small_only: bool, outcome: Outcome,
 # ---- command lines -----------------------------------------------------------------------
 
 
+# Option values: (valid, invalid, depends on the listing). A command line with an invalid
+# value must fail (exit 2), whatever else it holds: accepting one silently is a failure too.
 VALUES = {
-    "--set": ("eax=5", "al=255", "al=0x100", "al=-200", "eax=0x1ffffffff", "mm0=-1",
-              "mm0=0x1ffffffffffffffff", "esp=0", "xyz=1", "eax", "=5", "eax=", "eflags=2",
-              "fpu_cw=0x10000", "eax=2Ah", "eax=zz"),
-    "--mem": ("x=00", "z_start=00 00 10 00", "low_z=" + "00" * 9, "f=90", "x0=", "nosuch=00",
-              "dz=zz", "dz=0", "=00", "zbuf_part1=90"),
-    "--arg": ("0", "-1", "0x40200000", "-0x10", "0x1ffffffff", "-10h", "2.5", "x", ""),
-    "--max-steps": ("1", "10", "100", "0", "-1", "x", "1e3", "99999999999999999999"),
-    "--entry": ("f", "zbuf_part1", "_fast_ftol", "c_ftol", "nosuch", "z_start", ""),
-    "--cpu": ("p55c", "p54c", "p6"),
-    "--model": ("full", "pairing", "count", "fast"),
-    "--no": ("agi", "cache.data", "x87.fxch", "nosuch"),
-    "--timeline-limit": ("1", "5", "0", "-1", "x"),
+    "--set": (("eax=5", "al=255", "al=-128", "mm0=-1", "eflags=2", "eax=2Ah", "bh=0xff"),
+              ("al=0x100", "al=-200", "eax=0x1ffffffff", "mm0=0x1ffffffffffffffff",
+               "esp=0", "sp=1", "xyz=1", "eax", "=5", "eax=", "fpu_cw=0x10000", "eax=zz"),
+              ()),
+    "--mem": ((), ("x0=", "nosuch=00", "dz=zz", "dz=0", "=00", "zbuf_part1=90",
+                   "low_z=" + "00" * 9, "_fast_ftol=90"),
+              ("z_start=00 00 10 00", "result=01 00 00 00", "ftol_in=00 00 20 40")),
+    "--arg": (("0", "-1", "0x40200000", "-0x10", "-10h", "4294967295"),
+              ("0x1ffffffff", "-0x80000001", "2.5", "x", ""), ()),
+    "--max-steps": (("1", "10", "100", "99999999999999999999"),
+                    ("0", "-1", "x", "1e3", ""), ()),
+    "--entry": ((), ("nosuch",), ("zbuf_part1", "_fast_ftol", "c_ftol", "fast_ftol_call",
+                                  "z_start")),
+    "--cpu": (("p55c", "p54c"), ("p6", ""), ()),
+    "--model": (("full", "pairing", "count"), ("fast",), ()),
+    "--no": (("agi", "cache.data", "x87.fxch"), ("nosuch",), ()),
+    "--timeline-limit": (("1", "5"), ("0", "-1", "x"), ()),
 }
 FLAGS = {"run": ("--json",), "report": ("--json", "--warm", "--timeline", "--list-rules"),
          "parse": ("--json", "--source"), "check": ()}
@@ -338,29 +345,36 @@ OPTIONS = {"run": ("--set", "--mem", "--arg", "--max-steps", "--entry"),
            "parse": (), "check": ()}
 
 
-def command_line(rng: random.Random, files: dict[str, str]) -> list[str]:
-    """A random `pentsim` command line; files['small'] etc. are paths to use."""
+def command_line(rng: random.Random, files: dict[str, str]) -> tuple[list[str], bool]:
+    """A random `pentsim` command line, and whether it must fail (an invalid value in it)."""
     command = rng.choice(("run", "report", "report", "parse", "check", "version", "bogus"))
     if command == "version":
-        return [rng.choice(("--version", "--help", "-h"))]
+        return [rng.choice(("--version", "--help", "-h"))], False
     if command == "bogus":
-        return [rng.choice(("rnu", "", "--nope", "render"))]
+        return [rng.choice(("rnu", "", "--nope", "render"))], True
     argv = [command, rng.choice(list(files.values()))]
     if rng.random() < 0.05:
         argv.pop()
+    invalid: set[str] = set()  # the options given an invalid value
     for _ in range(rng.randint(0, 5)):
         if OPTIONS[command] and rng.random() < 0.8:
             option = rng.choice(OPTIONS[command])
-            value = rng.choice(VALUES[option])
+            valid, bad, depends = VALUES[option]
+            kind = rng.choice([k for k in (valid, bad, depends) if k])
+            value = rng.choice(kind)
+            if kind is bad:
+                invalid.add(option)
             argv += [f"{option}={value}"] if rng.random() < 0.3 else [option, value]
         elif FLAGS[command]:
             argv.append(rng.choice(FLAGS[command]))
     if command in ("run", "report") and not any(a.startswith("--max-steps") for a in argv):
         argv += ["--max-steps", str(STEPS)]
-    return argv
+    if "--list-rules" in argv:  # lists the rules: only what argparse checks still counts
+        invalid &= {"--cpu", "--model", "--max-steps", "--timeline-limit"}
+    return argv, bool(invalid)
 
 
-def cli_case(argv: list[str], outcome: Outcome) -> None:
+def cli_case(argv: list[str], must_fail: bool, outcome: Outcome) -> None:
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
@@ -371,6 +385,8 @@ def cli_case(argv: list[str], outcome: Outcome) -> None:
         raise AssertionError(f"exit status {status!r}")
     if "Traceback" in err.getvalue():
         raise AssertionError("a traceback was printed")
+    if must_fail and status in (0, None):
+        raise AssertionError("an invalid value was accepted without a word")
     outcome.ran += status == 0
 
 
@@ -380,8 +396,8 @@ def fuzz_command_lines(cases: int, seed: int, outcome: Outcome, folder: Path,
     with _CachedIncludes().installed():
         for n in range(cases) if only is None else (only,):
             rng = random.Random(f"cli:{seed}:{n}")
-            argv = command_line(rng, files)
-            _timed(lambda a=argv: cli_case(a, outcome), outcome,
+            argv, must_fail = command_line(rng, files)
+            _timed(lambda a=argv, f=must_fail: cli_case(a, f, outcome), outcome,
                    f"command line {n} (seed {seed}): pentsim {' '.join(argv)}")
 
 

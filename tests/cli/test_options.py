@@ -87,9 +87,19 @@ def test_mem_with_no_bytes(listing, capsys):
         ["run", listing, "--mem", "x0="], capsys)
 
 
-def test_mem_too_long_says_how_much_room_there_is(listing, capsys):
-    err = _fails(["run", listing, "--mem", "x0=" + "00" * 17], capsys)
-    assert "17 bytes at x0 do not fit in its region (_DATA has 16 from there)" in err
+def test_a_write_past_its_region_says_how_much_room_there_is():
+    machine = Machine(assemble_text(LISTING, "t.asm"))
+    with pytest.raises(PentsimError, match=r"17 bytes at x0 do not fit in its region "
+                                           r"\(_DATA has 16 from there\)"):
+        machine.write("x0", bytes(17))
+
+
+def test_mem_longer_than_its_symbol_would_overwrite_the_next_one(tmp_path, capsys):
+    path = tmp_path / "two.asm"
+    path.write_text(".586\n.MODEL FLAT\n.DATA\na DD 0\nb DD 7\n.CODE\nf PROC\n    ret\n"
+                    "f ENDP\nEND\n")
+    err = _fails(["run", str(path), "--mem", "a=00 00 00 00 01"], capsys)  # 5th byte: b's
+    assert "--mem a: 5 bytes, but a holds 4" in err
 
 
 def test_the_api_refuses_the_same_values():

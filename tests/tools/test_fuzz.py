@@ -1,5 +1,6 @@
 """The fuzzer, run as the suite runs it: 10,000 mutated listings and 1,000 command lines,
-no traceback and no hang. Marked `fuzz` (skip with `-m "not fuzz"`); CI runs it.
+no traceback, no hang, and no invalid option value accepted. Marked `fuzz` (skip with
+`-m "not fuzz"`); CI runs it.
 
 Replay a failure with `python3 -m tools.fuzz --seed SEED --only N` (the message says
 which). `python3 -m tools.fuzz --benchmark` runs 100,000 cases over every listing.
@@ -40,6 +41,16 @@ def test_a_traceback_is_counted_and_replayable(monkeypatch):
     fuzz.fuzz_listings(3, SEED, True, outcome)
     assert outcome.tracebacks == 3
     assert "IndexError: boom" in outcome.failures[0] and f"seed {SEED}" in outcome.failures[0]
+
+
+def test_an_invalid_value_accepted_silently_is_counted(monkeypatch, tmp_path):
+    """Command lines with a value from the invalid range must fail; one that succeeds is
+    counted like a traceback (the CLI here is replaced by one that accepts everything)."""
+    monkeypatch.setattr(fuzz.cli, "main", lambda argv: 0)
+    outcome = fuzz.Outcome()
+    fuzz.fuzz_command_lines(200, SEED, outcome, tmp_path)
+    assert outcome.tracebacks > 0
+    assert "an invalid value was accepted without a word" in outcome.failures[0]
 
 
 def test_a_hang_is_counted(monkeypatch):
