@@ -1,9 +1,13 @@
-"""Command-line values as users type them, checked before any work starts.
+"""The command-line options that say how a listing is called, shared by every command that
+runs one (`run`, `report`, `schedule`, `diff`): the entry, registers and memory to set
+first, cdecl arguments, and the step limit; and turning what the user typed into values.
 
-The `pentsim` subcommands share these: numbers in every spelling a user of MASM or C
-writes, `NAME=VALUE` lists, counts that must be at least 1, and the fix for argparse's
-habit of reading a negative hexadecimal value (`--arg -0x10`) as an unknown option. A value
-out of range is a message that says the range; it is never cut to fit.
+Values are checked before any work starts: numbers in every spelling a user of MASM or C
+writes, `NAME=VALUE` items with both halves, counts of at least 1, `--mem` bytes that fit
+the symbol they name; and the fix for argparse's habit of reading a negative hexadecimal
+value (`--arg -0x10`) as an unknown option. A value out of range is a message that says the
+range; it is never cut to fit (registers and arguments are checked where they are set,
+`Machine.set_register` and `Machine.call`).
 """
 
 from __future__ import annotations
@@ -12,15 +16,31 @@ import argparse
 import re
 from collections.abc import Callable, Sequence
 
+from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
+from pentsim.workload import Workload
 
 # a value that starts with '-' but is a number, in any spelling `number` accepts
 _NEGATIVE = re.compile(r"-(0[xXbBoO][0-9a-fA-F_]+|[0-9][0-9a-fA-F_]*[hH]?)$")
 
 
+def add_input_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--entry", metavar="NAME", help="procedure or label to call (default: "
+                   "END's entry, else the first PROC)")
+    p.add_argument("--set", action="append", default=[], metavar="REG=VALUE",
+                   help="set a register first (eax=5, mm0=0x00ff00ff); repeatable")
+    p.add_argument("--mem", action="append", default=[], metavar="SYMBOL=HEX",
+                   help="write bytes at a data symbol first (x='00 00 20 40'); repeatable")
+    p.add_argument("--arg", action="append", default=[], metavar="VALUE",
+                   help="push a 32-bit argument for a cdecl entry (first is [esp+4])")
+    p.add_argument("--max-steps", type=at_least(1, DEFAULT_MAX_STEPS),
+                   default=DEFAULT_MAX_STEPS, metavar="N",
+                   help=f"stop after N instructions (default {DEFAULT_MAX_STEPS:,})")
+
+
 def number(text: str) -> int:
-    """An integer as a user types it: 42, -1, 0x2A, 2Ah (MASM), 0b101."""
+    """An integer as a user types it: 42, -1, 0x2A, 2Ah (MASM), -10h, 0b101."""
     t = text.strip().replace("_", "")
     try:
         if t.lower().endswith("h") and t.lstrip("+-")[:1].isdigit():
@@ -31,7 +51,7 @@ def number(text: str) -> int:
         raise PentsimError(f"{text!r} is not a number (write 42, -1, 0x2A or 2Ah)") from None
 
 
-def assignments(items: list[str], what: str) -> dict[str, str]:
+def _assignments(items: list[str], what: str) -> dict[str, str]:
     """`NAME=VALUE` items as a dict; a missing name, '=' or value is an error."""
     out = {}
     for item in items:
@@ -42,6 +62,18 @@ def assignments(items: list[str], what: str) -> dict[str, str]:
             raise PentsimError(f"--{what} {item}: the value after '=' is missing")
         out[name.strip()] = value.strip()
     return out
+
+
+def parse_inputs(args: argparse.Namespace) -> tuple[dict, dict, list[int]]:
+    """(registers, memory, cdecl arguments) from --set, --mem and --arg."""
+    regs = {k: number(v) for k, v in _assignments(args.set, "set").items()}
+    memory = {}
+    for name, value in _assignments(args.mem, "mem").items():
+        try:
+            memory[name] = bytes.fromhex(value)
+        except ValueError:
+            raise PentsimError(f"--mem {name}=… wants hex bytes such as '00 00 20 40'") from None
+    return regs, memory, [number(a) for a in args.arg]
 
 
 def memory_fitting(program: Program, memory: dict[str, bytes]) -> dict[str, bytes]:
@@ -55,6 +87,12 @@ def memory_fitting(program: Program, memory: dict[str, bytes]) -> dict[str, byte
                                f"{symbol.length}", "write at most that many; the bytes after "
                                "it belong to the next symbol")
     return memory
+
+
+def workload_from_args(args: argparse.Namespace) -> Workload:
+    """The Workload (entry and inputs) the options describe."""
+    regs, memory, call_args = parse_inputs(args)
+    return Workload(args.entry, tuple(call_args), regs, memory, max_steps=args.max_steps)
 
 
 def at_least(low: int, default: int | None = None) -> Callable[[str], int]:
