@@ -28,6 +28,7 @@ from pentsim.inputs import (
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
+from pentsim.masm.source import shown_name
 from pentsim.render import command as render_command
 from pentsim.report import diff_command
 from pentsim.report.report import timed_report
@@ -228,6 +229,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USER_ERROR
     except BrokenPipeError:  # `pentsim parse … | head`
         return 0
+    except OSError as e:  # a file name the system refuses (too long, …): the user's to fix
+        print(f"error: {shown_name(e.filename or '')}: {e.strerror or e}", file=sys.stderr)
+        return EXIT_USER_ERROR
 
 
 if __name__ == "__main__":

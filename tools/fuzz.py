@@ -72,7 +72,8 @@ TOKENS = ("mov", "movq", "movd", "paddd", "psrad", "packssdw", "pand", "por", "e
           "DT", "REAL4", "PROC", "ENDP", "NEAR", "SEGMENT", "ENDS", ".DATA", ".CODE",
           ".586", ".MMX", "EQU", "=", "ALIGN", "INCLUDE", "END", "LABEL", "PUBLIC",
           "EXTERN", "NOT", "SHL", "SHR", "MOD", "AND", "OR", "ds:", "es:", "; PMMX-BEGIN r",
-          "; PMMX-END", "'a'", "'abcd'", "\"x\"", "2.5", "-1.0e300", "x", "x:", "\t", "\n")
+          "; PMMX-END", "'a'", "'abcd'", "\"x\"", "2.5", "-1.0e300", "x", "x:", "\t", "\n",
+          "INCLUDE " + "x" * 300 + ".inc", "INCLUDE .", "INCLUDE ../article")
 EDGE_NUMBERS = ("0", "1", "-1", "7", "8", "16", "31", "32", "63", "64", "255", "256",
                 "7FFFh", "8000h", "0FFFFh", "7FFFFFFFh", "80000000h", "0FFFFFFFFh",
                 "100000000h", "0FFFFFFFFFFFFFFFFh", "123456789012345678901234567890",

@@ -41,6 +41,7 @@ from pentsim.masm.program import (
     SegmentImage,
     Symbol,
 )
+from pentsim.masm.source import examine, shown_name
 
 BASE = 0x00400000
 PAGE = 0x1000
@@ -70,15 +71,15 @@ def assemble_text(text: str, path: str = "<string>") -> Program:
 
 def _expand(path: Path, files: list[str], stack: tuple[Path, ...], warnings: list[str],
             loc: SourceLoc | None = None) -> list[ast.Statement]:
-    resolved = path.resolve()
+    resolved, kind = examine(path, loc)
     if resolved in stack:
         raise MasmError(f"{path} INCLUDEs itself", loc)
-    if path.is_dir():
+    if kind == "directory":
         raise MasmError(f"{path} is a directory, not a listing", loc,
                         "INCLUDE names a file" if loc else "give the .asm file inside it")
-    if not path.is_file():
-        raise MasmError(f"cannot find {path}", loc, "INCLUDE paths are relative to the file "
-                        "that includes them" if loc else "")
+    if kind == "missing":
+        raise MasmError(f"cannot find {shown_name(path)}", loc, "INCLUDE paths are relative "
+                        "to the file that includes them" if loc else "")
     files.append(str(path))
     return _follow(parse_file(path, warnings), path, files, (*stack, resolved), warnings)
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from pentsim.masm.errors import MasmError
+from pentsim.masm.errors import MasmError, SourceLoc
 
 _UTF8_BOM = b"\xef\xbb\xbf"
 _UTF16_BOMS = {b"\xff\xfe": "utf-16-le", b"\xfe\xff": "utf-16-be"}
@@ -23,16 +23,37 @@ _CONTROL = bytes(c for c in range(32) if chr(c) not in "\t\n\r\f\v") + b"\x7f"
 _END = re.compile(r"[ \t]*END(?:[ \t]+[A-Za-z_@$?][\w@$?]*)?[ \t]*(?:;.*)?", re.IGNORECASE)
 
 
+def examine(path: Path, loc: SourceLoc | None = None) -> tuple[Path, str]:
+    """The resolved path, and 'file', 'directory' or 'missing'; a name no file can have (a
+    NUL byte in it, longer than the system allows) is a MasmError at `loc`, not an
+    OSError or a ValueError."""
+    try:
+        kind = "directory" if path.is_dir() else "file" if path.is_file() else "missing"
+        return path.resolve(), kind
+    except (OSError, ValueError) as e:
+        reason = getattr(e, "strerror", None) or "no file can have that name"
+        raise MasmError(f"cannot read {shown_name(path)}: {reason}", loc) from None
+
+
+def shown_name(path: str | Path) -> str:
+    """A file name as a message shows it: escaped if it holds unprintable characters, cut
+    short if it is very long."""
+    name = str(path)
+    if not name.isprintable():
+        name = ascii(name)[1:-1]
+    return name if len(name) <= 120 else name[:117] + "..."
+
+
 def read_listing(path: str | Path) -> str:
     """The text of the listing at `path`; anything else is a MasmError saying what it is."""
     p = Path(path)
-    if p.is_dir():
-        raise MasmError(f"{path} is a directory, not a listing",
+    if examine(p)[1] == "directory":
+        raise MasmError(f"{shown_name(path)} is a directory, not a listing",
                         hint="give the .asm file inside it")
     try:
         data = p.read_bytes()
     except OSError as e:
-        raise MasmError(f"cannot read {path}: {e.strerror}") from None
+        raise MasmError(f"cannot read {shown_name(path)}: {e.strerror}") from None
     return decode(data, str(path))
 
 
@@ -53,7 +74,15 @@ def decode(data: bytes, path: str) -> str:
     if b"\0" in head or sum(head.count(c) for c in _CONTROL) > len(head) // 10:
         raise MasmError(f"{path} is not a text file (it starts {data[:_EXCERPT]!r})",
                         hint="pentsim reads MASM source: ASCII, Latin-1 or UTF-8 text")
-    return data.decode("latin-1")
+    text = data.decode("latin-1")
+    nul = text.find("\0")
+    if nul >= 0:  # further in than the sniffed head: say where
+        start = text.rfind("\n", 0, nul) + 1
+        end = text.find("\n", nul)
+        loc = SourceLoc(path, text.count("\n", 0, nul) + 1, nul - start + 1,
+                        text[start:end if end >= 0 else len(text)])
+        raise MasmError("a NUL byte is not MASM text", loc)
+    return text
 
 
 def _utf16_without_mark(head: bytes) -> str | None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from pentsim.cli import main
-from pentsim.masm import MasmError, assemble
+from pentsim.masm import MasmError, assemble, assemble_text
 
 TEXT = (".586\r\n.MODEL FLAT\r\n.DATA\r\ns DB 'é', 0\r\n.CODE\r\nf PROC\r\n    ret\r\n"
         "f ENDP\r\nEND\r\n")
@@ -78,3 +78,27 @@ def test_an_error_line_never_shows_raw_control_characters(tmp_path):
     with pytest.raises(MasmError) as e:
         assemble(path)
     assert "\x1b" not in e.value.render() and "\\x1b" in e.value.render()
+
+
+@pytest.mark.parametrize("name,reason", [("a\0b.inc", "no file can have that name"),
+                                         ("a" * 5000 + ".inc", "File name too long")])
+def test_an_include_of_a_name_no_file_can_have(tmp_path, name, reason):
+    # given as text (a file holding a NUL is refused before INCLUDEs are looked at)
+    with pytest.raises(MasmError) as e:
+        assemble_text(".586\nINCLUDE " + name + "\nEND\n", str(tmp_path / "t.asm"))
+    assert e.value.loc.line == 2 and reason in e.value.message
+    assert "\0" not in e.value.render() and len(e.value.message) < 250
+
+
+def test_a_nul_byte_far_into_a_file_is_an_error_at_its_place(tmp_path):
+    path = _write(tmp_path, b".586\n" + b"; a comment\n" * 1000 + b"mov eax,\0 1\nEND\n")
+    with pytest.raises(MasmError) as e:
+        assemble(path)
+    assert (e.value.loc.line, e.value.loc.column) == (1002, 9)
+    assert "a NUL byte is not MASM text" in e.value.render()
+
+
+def test_a_file_name_too_long_for_the_system_is_a_message(capsys):
+    assert main(["parse", "x" * 5000 + ".asm"]) == 2
+    err = capsys.readouterr().err
+    assert "File name too long" in err and len(err) < 300
