@@ -19,12 +19,14 @@ from pentsim.charts.methods import add_methods_parser
 from pentsim.exec.run import run
 from pentsim.expect import NoExpectations, check, expectation_path
 from pentsim.inputs import (
+    add_cpu_argument,
     add_input_arguments,
     at_least,
     memory_fitting,
     negative_values_attached,
     parse_inputs,
 )
+from pentsim.latency import command as latency_command
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
@@ -74,7 +76,7 @@ def _run(args: argparse.Namespace) -> int:
     regs, memory, call_args = parse_inputs(args)
     memory = memory_fitting(program, memory)
     result = run(program, args.entry, regs=regs, memory=memory, args=call_args,
-                 max_steps=args.max_steps)
+                 max_steps=args.max_steps, engine=args.engine)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
@@ -90,7 +92,7 @@ def _list_rules() -> int:
     width = max(len(name) for name in RULES)
     for rule in RULES.values():
         print(f"{rule.name:<{width}}  {rule.summary}\n{'':<{width}}  source: "
-              f"pentium-mmx-timing.md {rule.source}")
+              f"docs/timing-rules.md#{rule.name}; {rule.source}")
     return 0
 
 
@@ -170,6 +172,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("file", metavar="FILE", help="MASM listing to run")
     add_input_arguments(r)
     r.add_argument("--json", action="store_true", help="print the final state as JSON")
+    r.add_argument("--engine", choices=("scalar", "batched"), default="scalar",
+                   help="scalar (default) or batched: the call as the one lane of a batch "
+                        "(the engine `pentsim render` draws with); the same result")
     r.set_defaults(handler=_run)
 
     c = commands.add_parser(
@@ -185,8 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="print the pentsim.report/1 JSON")
     c.add_argument("--warm", action="store_true",
                    help="call the entry once first and report the second call")
-    c.add_argument("--cpu", choices=("p55c", "p54c"), default="p55c",
-                   help="P55C (Pentium MMX, default) or P54C (Pentium without MMX)")
+    add_cpu_argument(c)
     c.add_argument("--model", choices=sorted(MODELS), default="full",
                    help="full (every rule, default), pairing (pairing only, no stalls) or "
                         "count (one clock per instruction)")
@@ -215,6 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
     scene_command.add_parser(commands)
     schedule_command.add_parser(commands)
     diff_command.add_parser(commands)
+    latency_command.add_parser(commands)
     chart_commands.add_parser(commands, add_methods_parser, add_scene_chart_parser)
     return parser
 

@@ -29,13 +29,12 @@ import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import get_args
 
 from pentsim.masm import assemble
 from pentsim.masm.errors import MasmError, PentsimError, SourceLoc, did_you_mean
 from pentsim.report.data import summaries
 from pentsim.timing import MODELS, RULES, Options, time_call
-from pentsim.timing.options import Cpu
+from pentsim.timing.cpu import CPUS
 from pentsim.toml_lines import key_lines, line_of
 
 FIELDS = ("instructions", "clocks", "paired", "pairing_pct", "cpi", "executions")
@@ -171,9 +170,10 @@ class _Schema:
                     "a procedure or label name (a string)", entry)
         warm = get("warm", False)
         self.expect(isinstance(warm, bool), at + ("warm",), "true or false", warm)
-        cpus = get_args(Cpu)
+        cpus = sorted(CPUS)
         cpu = get("cpu", "p55c")
-        self.expect(cpu in cpus, at + ("cpu",), " or ".join(f'"{c}"' for c in cpus), cpu)
+        self.expect(cpu in cpus, at + ("cpu",),
+                    "one of " + ", ".join(f'"{c}"' for c in cpus), cpu)
         model = get("model", "full")
         self.expect(model in MODELS, at + ("model",),
                     "one of " + ", ".join(f'"{m}"' for m in sorted(MODELS)), model)

@@ -1,13 +1,14 @@
 """The command-line options that say how a listing is called, shared by every command that
 runs one (`run`, `report`, `schedule`, `diff`): the entry, registers and memory to set
-first, cdecl arguments, and the step limit; and turning what the user typed into values.
+first, cdecl arguments, and the step limit; the CPU to time on; and turning what the user
+typed into values.
 
 Values are checked before any work starts: numbers in every spelling a user of MASM or C
 writes, `NAME=VALUE` items with both halves, counts of at least 1, `--mem` bytes that fit
 the symbol they name; and the fix for argparse's habit of reading a negative hexadecimal
 value (`--arg -0x10`) as an unknown option. A value out of range is a message that says the
 range; it is never cut to fit (registers and arguments are checked where they are set,
-`Machine.set_register` and `Machine.call`).
+`set_register` and `Machine.call`).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from collections.abc import Callable, Sequence
 from pentsim.exec.machine import DEFAULT_MAX_STEPS
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.program import Program
+from pentsim.timing.cpu import CPUS
 from pentsim.workload import Workload
 
 # a value that starts with '-' but is a number, in any spelling `number` accepts
@@ -37,6 +39,14 @@ def add_input_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-steps", type=at_least(1, DEFAULT_MAX_STEPS),
                    default=DEFAULT_MAX_STEPS, metavar="N",
                    help=f"stop after N instructions (default {DEFAULT_MAX_STEPS:,})")
+
+
+def add_cpu_argument(p: argparse.ArgumentParser, what: str = "the CPU description to time "
+                     "on") -> None:
+    """`--cpu`, with the choices of the CPU registry (`pentsim.timing.cpu.CPUS`)."""
+    p.add_argument("--cpu", choices=sorted(CPUS), default="p55c",
+                   help=f"{what}: " + "; ".join(f"{d.name}: {d.title}" for d in CPUS.values())
+                   + " (default p55c)")
 
 
 def number(text: str) -> int:

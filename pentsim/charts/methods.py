@@ -27,6 +27,10 @@ The variants:
   ideal: the linear wood against |u - v| rings, so its error is the fixed-point method's,
   not the difference between |u - v| and sqrt(u^2 + v^2) (a different picture, which the
   article calls "almost identical" once wrapped on an object).
+* the same three with the kernels as first written (`asm/kernels/first/`, registry
+  kernel set "first"): the same pixels, the clocks before the routines were scheduled for
+  the U/V pipes, so the horizontal distance to the tuned points is what the tuning
+  bought.
 * marble and wood (sqrt) with 1-5 octaves computing the turbulence at every pixel
   (`asm/kernels/variants/variants.asm`: SIMD_Octave_Every) instead of averaging the even
   pixels from their odd neighbours.
@@ -69,8 +73,9 @@ from pathlib import Path
 import numpy as np
 
 from pentsim.kernels import registry
+from pentsim.kernels.batched import BatchKernelMachine
 from pentsim.kernels.cycles import CallTimer, ClockBench
-from pentsim.kernels.harness import KernelMachine, load_passes
+from pentsim.kernels.harness import KernelMachine, load_kernels, load_passes
 from pentsim.kernels.scene import MAX_PERSPECTIVE_SPAN, Scene, Span
 from pentsim.kernels.tables import FORMATS, tables
 from pentsim.listings import listing
@@ -109,6 +114,7 @@ PERSPECTIVE_METHODS = ("affine", *(f"resetup{n}" for n in RESETUP_SPANS), "quadr
                        "divide")
 METHOD_LABELS = {
     "average": "even pixels averaged (the article's)",
+    "first": "the same, kernels as first written (before tuning)",
     "every": "every pixel computed",
     "affine": "affine (no ddu/ddv)",
     **{f"resetup{n}": f"affine, exact re-set-up every {n} px" for n in RESETUP_SPANS},
@@ -125,7 +131,7 @@ class Variant:
     """One point of the chart."""
 
     family: str
-    method: str  # average, every, affine, resetupN, quadratic, divide, fast_ftol, c_ftol
+    method: str  # average, first, every, affine, resetupN, quadratic, divide, fast_ftol, c_ftol
     texture: str = ""  # wood, marble ("" for ftol)
     wood: str = ""  # linear or sqrt for wood
     octaves: int = 0
@@ -150,7 +156,7 @@ def variants() -> list[Variant]:
     """Every variant the chart draws, in the CSV's order."""
     out = [Variant(family, method, FLAT_FAMILIES[family], family.split()[1] if " " in family
                    else "", n)
-           for family in FLAT_FAMILIES for method in ("average", "every")
+           for family in FLAT_FAMILIES for method in ("average", "first", "every")
            if not (method == "every" and family == "wood linear")
            for n in OCTAVE_RANGE]
     out += [Variant(PERSPECTIVE_FAMILY, m, "marble", "", PERSPECTIVE_OCTAVES)
@@ -167,7 +173,7 @@ class Call:
     division parameters."""
 
     entry: str
-    program: str  # "passes" or "variants"
+    program: str  # "passes", "first" (the kernels as first written) or "variants"
     coords: tuple[int, ...] | None
     x0: int
     n: int
@@ -194,9 +200,10 @@ def row_calls(v: Variant, scene: Scene, y: int) -> list[Call]:
     """The pass calls that draw row y of `scene` with variant `v` (the entries: the
     scene's registry row)."""
     passes = scene.kind.passes
-    if v.method in ("average", "every"):
-        mode, program = (registry.FLAT, "passes") if v.method == "average" else \
-            (registry.EVERY, "variants")
+    if v.method in ("average", "first", "every"):
+        mode, program = {"average": (registry.FLAT, "passes"),
+                         "first": (registry.FLAT, "first"),
+                         "every": (registry.EVERY, "variants")}[v.method]
         return [Call(passes[mode], program, tuple(s.args(False)), s.x0, s.n)
                 for s in scene.row_spans(y)]
     if v.method == "affine" or v.method.startswith("resetup"):
@@ -246,13 +253,17 @@ def variants_program() -> Program:
 
 
 class _Runner:
-    """An untraced KernelMachine per program for drawing, a ClockBench per program for
-    timing; both with the tables of one format and a buffer for the division parameters."""
+    """An untraced KernelMachine per program for drawing (or a BatchKernelMachine: every
+    row a lane), a ClockBench per program for timing; all with the tables of one format and
+    a buffer for the division parameters."""
 
-    def __init__(self, fmt: str):
+    def __init__(self, fmt: str, engine: str = "batched"):
         self.fmt = fmt
-        programs = {"passes": load_passes(), "variants": variants_program()}
+        programs = {"passes": load_passes(), "first": load_kernels("first"),
+                    "variants": variants_program()}
         self.draw = {k: KernelMachine(fmt, p) for k, p in programs.items()}
+        self.batched = {k: BatchKernelMachine(fmt, p, buffers={"divideParams": 48})
+                        for k, p in programs.items()} if engine == "batched" else None
         self.bench = {k: ClockBench(p, fmt) for k, p in programs.items()}
         self.params = {id(m): m.add_buffer("divideParams", 48)
                        for m in [k.machine for k in self.draw.values()] +
@@ -274,6 +285,29 @@ class _Runner:
         for call in calls:
             km.call(call.entry, self._args(call, v, km.machine, km.screen))
         return km.machine.read(km.screen, 2 * width, dtype=np.uint16)
+
+    def draw_image(self, v: Variant, scene: Scene) -> np.ndarray:
+        """Every row of `scene` drawn with variant `v`: row by row, or all rows as the
+        lanes of one batch (row y's j-th call is lane y's j-th call)."""
+        rows = [row_calls(v, scene, y) for y in range(scene.height)]
+        if self.batched is None:
+            return np.array([self.draw_row(v, calls, scene.width) for calls in rows],
+                            dtype=np.uint16).reshape(scene.height, scene.width)
+        bk = self.batched[rows[0][0].program]
+        b = bk.prepare(scene.height)
+        b.write(bk.screen, np.zeros(scene.width, dtype=np.uint16))
+        chosen = registry.texture(v.texture).variant(v.wood)
+        for column in zip(*rows):
+            first = column[0]
+            if first.params is not None:
+                block = bk.buffers["divideParams"]
+                b.write_lanes(block, np.array([twin.params_block(c.params) for c in column]))
+                lead: list = [block]
+            else:
+                lead = list(np.array([c.coords for c in column], dtype=np.int64).T)
+            bk.call(first.entry, [*lead, first.n, bk.screen + 2 * first.x0, v.octaves,
+                                  *chosen.pass_args], range(scene.height))
+        return b.read(bk.screen, 2 * scene.width, dtype=np.uint16).copy()
 
     def time_rows(self, v: Variant, warmup: Sequence[Call], timed: Sequence[Call]) -> int:
         """Clocks of the `timed` calls on a model that has just run the `warmup` calls."""
@@ -323,12 +357,9 @@ class Point:
 def texture_point(v: Variant, width: int, height: int, runner: _Runner) -> Point:
     scene = _scene(v, width, height, runner.fmt)
     t = tables(runner.fmt)
-    image = np.zeros((height, width), dtype=np.uint16)
-    mismatches = 0
-    for y in range(height):
-        calls = row_calls(v, scene, y)
-        image[y] = runner.draw_row(v, calls, width)
-        mismatches += int(np.count_nonzero(image[y] != twin_row(v, scene, y, t)))
+    image = runner.draw_image(v, scene)
+    mismatches = sum(int(np.count_nonzero(image[y] != twin_row(v, scene, y, t)))
+                     for y in range(height))
     ideal = textures.ideal_render(scene)
     cmp = compare(image, ideal, runner.fmt)
     mid = height // 2
@@ -395,8 +426,11 @@ def mark_pareto(points: Sequence[Point]) -> None:
 
 def measure(size: tuple[int, int] = DEFAULT_SIZE, fmt: str = "565",
             selected: Sequence[Variant] | None = None,
-            progress: Callable[[int, int, str], None] | None = None) -> list[Point]:
-    """Every variant's point (or those `selected`), with the Pareto fronts marked."""
+            progress: Callable[[int, int, str], None] | None = None,
+            engine: str = "batched") -> list[Point]:
+    """Every variant's point (or those `selected`), with the Pareto fronts marked; the
+    images drawn on `engine` (batched or scalar: the same pixels), the clocks always
+    timed from the scalar engine's Trace."""
     width, height = size
     if not (4 <= width <= MAX_SIZE and 2 <= height <= MAX_SIZE):
         raise PentsimError(f"--size {width}x{height}: width 4..{MAX_SIZE}, height "
@@ -404,7 +438,7 @@ def measure(size: tuple[int, int] = DEFAULT_SIZE, fmt: str = "565",
     if fmt not in FORMATS:
         raise PentsimError(f"format {fmt!r}: expected one of {', '.join(FORMATS)}")
     chosen = list(selected) if selected is not None else variants()
-    runner = _Runner(fmt)
+    runner = _Runner(fmt, engine)
     points: list[Point] = []
     textures_ = [v for v in chosen if v.family != FTOL_FAMILY]
     for k, v in enumerate(textures_):
@@ -475,9 +509,10 @@ def _panel(ax, points: Sequence[Point], value: Callable[[Point], float], flag: s
                 ax.annotate(_SHORT.get(method, method), (x, y), textcoords="offset points",
                             xytext=(7, -3), fontsize=7, color=color)
             continue
-        every = method == "every"
-        ax.plot(xs, ys, ls="--" if every else "-", marker="o", ms=6, color=color,
-                mfc="white" if every else color, lw=1.2,
+        every, first = method == "every", method == "first"
+        ax.plot(xs, ys, ls="--" if every else ":" if first else "-",
+                marker="s" if first else "o", ms=6, color=color,
+                mfc="white" if every or first else color, lw=1.2,
                 label=f"{family}: {METHOD_LABELS[method]}, 1-5 octaves", zorder=3)
         for p, x, y in zip(members, xs, ys):
             ax.annotate(str(p.variant.octaves), (x, y), textcoords="offset points",
@@ -573,14 +608,14 @@ def draw(points: Sequence[Point], path: Path) -> None:
 
 def chart_methods(out: Path, size: tuple[int, int] = DEFAULT_SIZE, fmt: str = "565",
                   selected: Sequence[Variant] | None = None,
-                  progress: Callable[[int, int, str], None] | None = None
-                  ) -> tuple[Path, Path, list[Point]]:
+                  progress: Callable[[int, int, str], None] | None = None,
+                  engine: str = "batched") -> tuple[Path, Path, list[Point]]:
     """Measure, write methods_chart.csv and draw methods_chart.png in `out`."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise PentsimError(f"cannot create the output directory {out}: {e.strerror}") from None
-    points = measure(size, fmt, selected, progress)
+    points = measure(size, fmt, selected, progress, engine)
     csv_path, png_path = out / CSV_NAME, out / PNG_NAME
     try:
         write_csv(points, csv_path)
@@ -621,7 +656,8 @@ def _methods_command(args: argparse.Namespace) -> int:
     progress = _Progress()
     try:
         png, csv_path, points = chart_methods(Path(args.out), parse_size(args.size),
-                                              args.format, progress=progress)
+                                              args.format, progress=progress,
+                                              engine=args.engine)
     finally:
         progress.finish()
     bad = [p.variant.name for p in points if p.twin_mismatches]
@@ -652,6 +688,10 @@ def add_methods_parser(charts: argparse._SubParsersAction) -> argparse.ArgumentP
                         f"{DEFAULT_SIZE[1]}; width 4..{MAX_SIZE})")
     p.add_argument("--format", default="565", choices=FORMATS,
                    help="16-bit pixel format (default 565)")
+    p.add_argument("--engine", default="batched", choices=("batched", "scalar"),
+                   help="draw the images with every row a lane of one batch (default) or "
+                        "row by row on the scalar interpreter: the same pixels; the clocks "
+                        "are timed from the scalar engine's Trace either way")
     p.set_defaults(handler=_methods_command)
     return p
 

@@ -31,7 +31,7 @@ BUFFER_BASE = 0x01000000  # harness buffers are placed from here, page by page
 DEFAULT_MAX_STEPS = 50_000_000
 STACK_WINDOW = 256  # ESP this close to the bottom of the stack when a push faults: overflow
 STACK_RETURNS_SHOWN = 4  # return addresses a stack-overflow message lists, newest first
-_BRANCH_KINDS = {"jcc", "loop", "jecxz"}
+_BRANCH_KINDS = {"jcc", "loop", "loopcc", "jecxz"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,13 +60,17 @@ class Trace:
     """The dynamic instruction stream of one call, stored compactly, read as records."""
 
     def __init__(self, program: Program, steps: list[tuple[int, tuple, int]],
-                 start_cw: int = 0x037F, cw_loads: dict[int, int] | None = None):
+                 start_cw: int = 0x037F, cw_loads: dict[int, int] | None = None,
+                 notes: dict[int, int] | None = None):
         self.program = program
         self.steps = steps  # (instruction index, ((address, size, is_write), ...), next index)
         # the x87 control word at the start and the steps whose FLDCW changed it: FDIV's
-        # clocks follow its precision control (timing reference §7)
+        # clocks follow its precision control (docs/timing-rules.md#x87.latency)
         self.start_cw = start_cw
         self.cw_loads = cw_loads or {}
+        # step -> what a probe (`Machine(probes=…)`) read just before that step ran: the
+        # operand values some instructions' clocks depend on (timing/operands.py)
+        self.notes = notes or {}
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -119,6 +123,36 @@ def _fitting(name: str, value: int, bits: int) -> int:
     return value & ((1 << bits) - 1)
 
 
+def set_register(st: CpuState, name: str, value: int) -> None:
+    """Set a register by name (eax…edi and their parts, mm0…mm7, eflags, fpu_cw) before a
+    call; a value that does not fit it is an error, never truncated. ESP is the call's to
+    set (it pushes the arguments and the return address)."""
+    key = name.lower()
+    if key == "eflags":
+        st.set_eflags(_fitting(name, value, 32))
+        return
+    if key in ("fpu_cw", "cw"):
+        st.cw = _fitting(name, value, 16)
+        return
+    reg = registers.lookup(key)
+    if reg is None or reg.kind not in ("gpr", "mmx"):
+        known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
+        raise PentsimError(f"cannot set {name}", did_you_mean(name, known) or
+                           "registers: eax…edi (and ax, al …), mm0…mm7, eflags, fpu_cw")
+    if reg.full == "esp":
+        raise PentsimError(f"cannot set {name}: the call sets ESP", "it starts at "
+                           f"{STACK_TOP - 4:#010x} (the return address), 4 lower per "
+                           "argument; pass arguments with --arg")
+    value = _fitting(name, value, 8 * reg.size)
+    if reg.kind == "mmx":
+        st.mant[reg.number] = value
+        st.sexp[reg.number] = 0xFFFF
+        return
+    full = registers.GPR32.index(reg.full)
+    mask = reg.mask
+    st.gpr[full] = (st.gpr[full] & ~mask & 0xFFFFFFFF) | ((value << reg.shift) & mask)
+
+
 def _observed(op: Callable[[], int], observe: Callable[[Machine], None],
               machine: Machine) -> Callable[[], int]:
     """`op`, then `observe(machine)`, also when `op` ends the call (Halt) or faults."""
@@ -146,8 +180,12 @@ class CallResult:
 class Machine:
     """A program mapped into memory with a stack, its code compiled, ready for calls."""
 
-    def __init__(self, program: Program, trace: bool = False):
+    def __init__(self, program: Program, trace: bool = False,
+                 probes: Mapping[int, Callable[[CpuState, Memory], int]] | None = None):
+        """`probes`: instruction index -> a function of the state before it runs, whose
+        result a traced run records in `Trace.notes` for that step."""
         self.program = program
+        self.probes = dict(probes or {})
         self.memory: Memory = TracingMemory() if trace else Memory()
         self.tracing = trace
         for seg in program.segments:
@@ -238,33 +276,8 @@ class Machine:
 
     # ---- registers ----------------------------------------------------------------------
     def set_register(self, name: str, value: int) -> None:
-        """Set a register before a call; a value that does not fit it is an error, never
-        truncated. ESP is the call's to set (it pushes the arguments and return address)."""
-        st = self.state
-        key = name.lower()
-        if key == "eflags":
-            st.set_eflags(_fitting(name, value, 32))
-            return
-        if key in ("fpu_cw", "cw"):
-            st.cw = _fitting(name, value, 16)
-            return
-        reg = registers.lookup(key)
-        if reg is None or reg.kind not in ("gpr", "mmx"):
-            known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
-            raise PentsimError(f"cannot set {name}", did_you_mean(name, known) or
-                               "registers: eax…edi (and ax, al …), mm0…mm7, eflags, fpu_cw")
-        if reg.full == "esp":
-            raise PentsimError(f"cannot set {name}: the call sets ESP", "it starts at "
-                               f"{STACK_TOP - 4:#010x} (the return address), 4 lower per "
-                               "argument; pass arguments with --arg")
-        value = _fitting(name, value, 8 * reg.size)
-        if reg.kind == "mmx":
-            st.mant[reg.number] = value
-            st.sexp[reg.number] = 0xFFFF
-            return
-        full = registers.GPR32.index(reg.full)
-        mask = reg.mask
-        st.gpr[full] = (st.gpr[full] & ~mask & 0xFFFFFFFF) | ((value << reg.shift) & mask)
+        """Set a register before a call (see `set_register`)."""
+        set_register(self.state, name, value)
 
     # ---- calls --------------------------------------------------------------------------
     def entry_index(self, entry: str | None) -> int:
@@ -349,12 +362,16 @@ class Machine:
         loads = self.memory.cw_loads  # type: ignore[attr-defined]
         steps: list[tuple[int, tuple, int]] = []
         cw_at: dict[int, int] = {}
+        notes: dict[int, int] = {}
+        probes, state, memory = self.probes, self.state, self.memory
         start_cw = self.state.cw
         append = steps.append
         i = pc
         try:
             for _ in range(limit):
                 i = pc
+                if probes and i in probes:
+                    notes[len(steps)] = probes[i](state, memory)
                 pc = ops[i]()
                 append((i, tuple(log), pc))
                 log.clear()
@@ -363,7 +380,7 @@ class Machine:
         except Halt:
             append((i, tuple(log), -1))
             log.clear()
-            return len(steps), Trace(self.program, steps, start_cw, cw_at)
+            return len(steps), Trace(self.program, steps, start_cw, cw_at, notes)
         except ExecFault:
             self._pc = i
             raise

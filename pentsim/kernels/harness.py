@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from pentsim.exec import Machine
-from pentsim.kernels.scene import MAX_SIZE, Scene, Span
+from pentsim.kernels.registry import DEFAULT_KERNELS, kernel_set
+from pentsim.kernels.scene import MAX_SIZE, Scene, Span, SpanColumn
 from pentsim.kernels.tables import tables
 from pentsim.listings import listing
 from pentsim.masm import Program, assemble
@@ -31,9 +32,16 @@ ROW_WORDS = MAX_SIZE + 8  # a scanline, plus the template's reads past the end
 
 
 @cache
+def load_kernels(name: str = DEFAULT_KERNELS) -> Program:
+    """The program of a kernel set (`registry.KERNEL_SETS`: "tuned" or "first"),
+    assembled once per process (it takes about a second)."""
+    return assemble(listing(kernel_set(name).listing))
+
+
+@cache
 def load_passes(path: Path | None = None) -> Program:
-    """passes.asm assembled (once per process: it takes about a second)."""
-    return assemble(path or listing("kernels/passes.asm"))
+    """passes.asm assembled: the default (tuned) kernels, or the listing at `path`."""
+    return assemble(path) if path is not None else load_kernels()
 
 
 @dataclass
@@ -50,7 +58,7 @@ class KernelMachine:
     def __init__(self, fmt: str = "565", program: Program | None = None):
         self.fmt = fmt
         self.machine = Machine(program if program is not None else load_passes())
-        for name, data in tables(fmt).symbols().items():
+        for name, data in tables(fmt).images(self.machine.program).items():
             self.machine.write(name, data)
         self.screen = self.machine.add_buffer("screen", 2 * ROW_WORDS)
         self.zrow = self.machine.add_buffer("zrow", 2 * ROW_WORDS)
@@ -112,13 +120,9 @@ class KernelMachine:
     def pass_span(self, scene: Scene, span: Span, screen: int, zbuf: int = 0) -> None:
         """One pass call for `span`, writing to `screen` (through `zbuf` if nonzero): the
         entry and the variant's arguments come from the scene's registry row."""
-        self.machine.write("z_buffer", _dword(zbuf))
-        self.machine.write("z_start", _dword(span.z_start))
-        self.machine.write("dz", _dword(span.dz))
-        kind = scene.kind
-        args = [*span.args(scene.perspective), span.n, screen, scene.pass_octaves,
-                *kind.variant(scene.variant).pass_args]
-        self.call(kind.pass_entry(scene.perspective), args)
+        for name, value in pass_memory(span, zbuf).items():
+            self.machine.write(name, _dword(value))
+        self.call(*pass_call(scene, span, screen))
 
     def span_turbulence(self, scene: Scene, span: Span) -> np.ndarray:
         """What the pass's SIMD_Octave[_UV] leaves in turbulenceBuf for `span`, run by the
@@ -126,16 +130,11 @@ class KernelMachine:
         with the pass's pixel-0 copy; Num_Pix words."""
         quads = (span.n + 3) // 4
         self._turbulence(None, 4 * quads)
-        base = self.machine.address("turbulenceBuf")
-        if scene.perspective:
-            self.machine.write(self.params, np.array(
-                [span.u, span.v, span.du, span.dv, span.ddu, span.ddv], dtype=np.uint32))
-            self.call("perspSetup", [self.params, 4 * quads])
-            uv_out = self.machine.address("uv_out")
-            self.call("SIMD_Octave_UV", [uv_out, quads, base, scene.pass_octaves])
-        else:
-            self.call("SIMD_Octave", [span.u, span.v, span.du, span.dv, quads, base,
-                                      scene.pass_octaves])
+        params, calls = turbulence_calls(scene, span, self.params, self.machine)
+        if params is not None:
+            self.machine.write(self.params, params)
+        for entry, args in calls:
+            self.call(entry, args)
         words = self._read_turbulence(4 * quads)
         words[0] = words[1]
         return words[:span.n]
@@ -143,15 +142,8 @@ class KernelMachine:
     def render(self, scene: Scene, progress: Callable[[int, int], None] | None = None,
                with_turbulence: bool = False) -> tuple[RenderResult, np.ndarray | None]:
         """Draw `scene` row by row; returns the result and (if asked) the turbulence."""
-        if scene.fmt != self.fmt:
-            raise ValueError(f"this machine holds {self.fmt} tables, the scene wants "
-                             f"{scene.fmt}")
+        pixels, zbuf, turb = render_buffers(scene, self.fmt, with_turbulence)
         start, steps0 = time.perf_counter(), self.steps
-        pixels = scene.background() if scene.zbuffer else np.zeros(
-            (scene.height, scene.width), dtype=np.uint16)
-        zbuf = scene.initial_zbuf() if scene.zbuffer else None
-        turb = np.zeros((scene.height, scene.width), dtype=np.uint16) if with_turbulence \
-            else None
         for y in range(scene.height):
             self._render_row(scene, y, pixels, zbuf, turb)
             if progress is not None:
@@ -173,6 +165,56 @@ class KernelMachine:
         pixels[y] = self.machine.read(self.screen, 2 * w, dtype=np.uint16)
         if zbuf is not None:
             zbuf[y] = self.machine.read(self.zrow, 2 * w, dtype=np.int16)
+
+
+def render_buffers(scene: Scene, fmt: str, with_turbulence: bool
+                   ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """What a render on a machine with `fmt` tables starts from: the screen (the
+    background with a Z-buffer, else 0), the Z-buffer (with one) and room for the
+    turbulence (if asked). A scene in another format is a ValueError."""
+    if scene.fmt != fmt:
+        raise ValueError(f"this machine holds {fmt} tables, the scene wants {scene.fmt}")
+    pixels = scene.background() if scene.zbuffer else np.zeros(
+        (scene.height, scene.width), dtype=np.uint16)
+    zbuf = scene.initial_zbuf() if scene.zbuffer else None
+    turb = np.zeros((scene.height, scene.width), dtype=np.uint16) if with_turbulence \
+        else None
+    return pixels, zbuf, turb
+
+
+def pass_memory(span: Span | SpanColumn, zbuf: int) -> dict[str, int]:
+    """The variables a pass reads besides its arguments (passes.asm's scanlineOut): the
+    Z-buffer pointer (0: none) and the span's 16.16 Z start and step (per row, from a
+    SpanColumn)."""
+    return {"z_buffer": zbuf, "z_start": span.z_start, "dz": span.dz}
+
+
+def pass_call(scene: Scene, span: Span | SpanColumn, screen: int) -> tuple[str, list]:
+    """The pass entry for `span` and its arguments, writing to `screen`: the entry and the
+    variant's arguments come from the scene's registry row (a SpanColumn gives the
+    coordinates as arrays, one per row)."""
+    kind = scene.kind
+    args = [*span.args(scene.perspective), span.n, screen, scene.pass_octaves,
+            *kind.variant(scene.variant).pass_args]
+    return kind.pass_entry(scene.perspective), args
+
+
+def turbulence_calls(scene: Scene, span: Span | SpanColumn, params: int, machine
+                     ) -> tuple[np.ndarray | None, list[tuple[str, list]]]:
+    """The calls that leave a span's turbulence in turbulenceBuf (`span_turbulence`): the
+    six perspective parameters to write at `params` first (None without perspective; a
+    SpanColumn gives (6, rows)) and the (entry, arguments) to call. `machine` resolves
+    symbols (a Machine or a Batch)."""
+    quads = (span.n + 3) // 4
+    base = machine.address("turbulenceBuf")
+    if not scene.perspective:
+        return None, [("SIMD_Octave", [span.u, span.v, span.du, span.dv, quads, base,
+                                       scene.pass_octaves])]
+    values = np.array([span.u, span.v, span.du, span.dv, span.ddu, span.ddv],
+                      np.int64).astype(np.uint32)
+    uv_out = machine.address("uv_out")
+    return values, [("perspSetup", [params, 4 * quads]),
+                    ("SIMD_Octave_UV", [uv_out, quads, base, scene.pass_octaves])]
 
 
 def _dword(value: int) -> np.ndarray:

@@ -54,21 +54,41 @@ def listing(program: Program, only: str | None = None) -> str:
     return "\n".join([header] + [r[2] for r in rows]) + "\n"
 
 
-def includers(fragment: str | Path) -> list[Path]:
-    """The .asm files below the fragment's folder (and its parent) that INCLUDE it."""
+def includers(fragment: str | Path, _seen: tuple[Path, ...] = ()) -> list[Path]:
+    """The .asm files below the fragment's folder (and its parent) that INCLUDE it, directly
+    or through other fragments: the INCLUDE must name this very file (relative to the
+    including file), not another file of the same name in another folder."""
     path = Path(fragment)
+    target = path.resolve()
+    found: list[Path] = []
+    for candidate in _including(path, target, "*.asm"):
+        if candidate not in found:
+            found.append(candidate)
+    if not found:
+        for inc in _including(path, target, "*.inc"):
+            if inc.resolve() not in _seen:
+                found += [f for f in includers(inc, (*_seen, target)) if f not in found]
+    return found
+
+
+def _including(path: Path, target: Path, glob: str) -> list[Path]:
+    """The files matching `glob` below the fragment's folder and its parent whose INCLUDE
+    lines name `target`."""
     pattern = re.compile(rf"^\s*INCLUDE\s+(\S*[/\\])?{re.escape(path.name)}\s*(;.*)?$",
                          re.IGNORECASE | re.MULTILINE)
-    found = []
+    out = []
     for folder in dict.fromkeys((path.parent, path.parent.parent)):
-        for candidate in sorted(folder.rglob("*.asm")):
+        for candidate in sorted(folder.rglob(glob)):
             try:
                 text = candidate.read_text(encoding="latin-1")
             except OSError:
                 continue
-            if pattern.search(text) and candidate not in found:
-                found.append(candidate)
-    return found
+            names = (m.group(0).split(None, 1)[1].split(";")[0].strip()
+                     for m in pattern.finditer(text))
+            if any((candidate.parent / n.replace("\\", "/")).resolve() == target
+                   for n in names) and candidate not in out:
+                out.append(candidate)
+    return out
 
 
 def _where(loc) -> str:
@@ -76,6 +96,7 @@ def _where(loc) -> str:
 
 
 _DIRECTIVE_FOR_UNIT = {1: "DB", 2: "DW", 4: "DD", 6: "DF", 8: "DQ", 10: "DT"}
+_TYPE_FOR_UNIT = {1: "BYTE", 2: "WORD", 4: "DWORD", 6: "FWORD", 8: "QWORD", 10: "TBYTE"}
 
 
 def to_source(program: Program) -> str:
@@ -83,6 +104,8 @@ def to_source(program: Program) -> str:
 
     Data keeps its element size (REAL4 becomes DD of the same bits), procedures their
     PROC/ENDP, and region markers are re-emitted where an instruction's regions change.
+    An instruction decoded from data in a code segment is written as its bytes (a DB, with
+    the instruction as a comment), so it decodes the same again.
     """
     out = [".586", ".MMX", ".MODEL FLAT"]
     labels: dict[int, list[str]] = {}
@@ -106,6 +129,13 @@ def to_source(program: Program) -> str:
         for at, kind, item in items:
             if at > address:
                 out.append(f"    DB {at - address} DUP(0)")
+            if kind == 0 and seg.is_code:
+                # data in code runs as the instructions decoded from it (emitted below as
+                # their bytes); a name on it stays a data label of its unit
+                if item.name:
+                    unit = units.get((at, item.name), 1)
+                    out.append(f"{item.name} LABEL {_TYPE_FOR_UNIT.get(unit, 'BYTE')}")
+                continue
             if kind == 0:
                 unit = units.get((at, item.name), 1) if item.name else 1
                 if len(item.data) % unit:
@@ -124,7 +154,11 @@ def to_source(program: Program) -> str:
             if at in starts:
                 out.append(f"{starts[at]} PROC")
             out += [f"{name}:" for name in labels.get(at, [])]
-            out.append(f"    {item.text}")
+            if item.from_data:
+                out.append(f"    DB {', '.join(f'{b:03X}h' for b in item.encoding)}"
+                           f"    ; {item.text}")
+            else:
+                out.append(f"    {item.text}")
             address = item.next_address
         out += ["; PMMX-END"] * len(regions)
         out += [f"{name} ENDP" for name in ends.get(address, [])]

@@ -84,7 +84,8 @@ def report_text(path: str, timeline: Timeline, warm: bool, disabled: list[str],
     heading = f"{path}: {timeline.cpu.upper()} {timeline.model} model, " + \
         ("warm (second call)" if warm else "cold (first call)") + \
         (f", without {', '.join(disabled)}" if disabled else "")
-    parts = [heading]
+    parts = [heading, "the rules behind every reason, with their sources: docs/timing-rules.md "
+             "(pentsim report --list-rules)"]
     for s in summaries(timeline):
         parts += ["", summary_text(s), "", table_text(s)]
     if timeline_limit is not None:

@@ -113,22 +113,18 @@ def displacement_and_immediate(next_: str, pairs_in_u: bool) -> str:
 
 
 def this_displacement_and_immediate(mnemonic: str, next_: str) -> str:
-    return (f"displacement and immediate: this one ({mnemonic}) has both, so on the P54C the "
-            f"next instruction ({next_}) cannot pair with it")
+    return (f"displacement and immediate: this one ({mnemonic}) has both, so on this CPU "
+            f"the next instruction ({next_}) cannot pair with it")
 
 
-def next_prefixed(next_: str, p55c: bool) -> str:
-    if p55c:
-        return (f"prefix: the next instruction ({next_}) has a segment/REP prefix, so it "
-                "issues only in U")
-    return (f"prefix: the next instruction ({next_}) has a prefix (or 0Fh), so it issues "
-            "only in U on the P54C")
+def next_prefixed(next_: str, names: str) -> str:
+    return (f"prefix: the next instruction ({next_}) has a {names} prefix, so it issues "
+            "only in U")
 
 
 def first_execution(mnemonic: str, length: int, next_: str) -> str:
-    return (f"first execution: the P54C pairs the next instruction ({next_}) with one run "
-            f"for the first time only if that is 1 byte long; this one ({mnemonic}) is "
-            f"{length} bytes")
+    return (f"first execution: the next instruction ({next_}) pairs with one run for the "
+            f"first time only if that is 1 byte long; this one ({mnemonic}) is {length} bytes")
 
 
 def unit_busy(unit: str, next_: str) -> str:

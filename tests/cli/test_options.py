@@ -102,6 +102,13 @@ def test_mem_longer_than_its_symbol_would_overwrite_the_next_one(tmp_path, capsy
     assert "--mem a: 5 bytes, but a holds 4" in err
 
 
+@pytest.mark.parametrize("option,message", [("--set", "al cannot hold 0x100"),
+                                            ("--arg", "argument 1 cannot hold 0x1ffffffff")])
+def test_the_batched_engine_refuses_them_too(listing, capsys, option, message):
+    value = "al=0x100" if option == "--set" else "0x1ffffffff"
+    assert message in _fails(["run", listing, "--engine", "batched", option, value], capsys)
+
+
 def test_the_api_refuses_the_same_values():
     program = assemble_text(LISTING, "t.asm")
     with pytest.raises(PentsimError, match="al cannot hold 0x100"):

@@ -40,7 +40,7 @@ CASES = [
     ("[[runs]]\nwarm = 1\n", 2, "runs.warm (run 1): expected true or false, got 1"),
     ('[[runs]]\nmodel = "fast"\n', 2, 'runs.model (run 1): expected one of "count", "full", '
      '"pairing", got "fast"'),
-    ('[[runs]]\ncpu = "p6"\n', 2, 'runs.cpu (run 1): expected "p55c" or "p54c", got "p6"'),
+    ('[[runs]]\ncpu = "p6"\n', 2, 'runs.cpu (run 1): expected one of "p54c", "p55c", got "p6"'),
     ("[[runs]]\nargs = [0x1ffffffff]\n", 2, "runs.args (run 1): expected a list of 32-bit "
      "integers, got [8589934591]"),
     ('[[runs]]\nargs = "x"\n', 2, "runs.args (run 1): expected a list of 32-bit integers"),

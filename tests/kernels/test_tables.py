@@ -3,10 +3,13 @@ lattice layouts the asm indexes without masking."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from pentsim.kernels import tables as tab
+from pentsim.masm.layout import assemble_text
 from pentsim.render.image import channels
 
 
@@ -61,7 +64,45 @@ def test_lattice():
 def test_tables_are_cached_and_complete():
     t = tab.tables("555")
     assert t is tab.tables("555")
-    assert set(t.symbols()) == {"sqrtTable", "woodTable", "MarbleTable", "grayTable",
-                                "perm", "gradTable"}
+    assert set(t.symbols()) == {"sqrtTable", "sqrt10Table", "woodTable", "MarbleTable",
+                                "grayTable", "perm", "octPerm", "gradTable", "gradPairs"}
     with pytest.raises(ValueError):
         tab.tables("888")
+
+
+def test_sqrt10_is_ten_times_the_wrapped_radius():
+    """sqrt10Table[q] = 10 (floor(sqrt(q << 10)) mod 1024), from math.isqrt (exact)."""
+    want = [10 * (math.isqrt(q << 10) & 0x3FF) for q in range(tab.SQRT_ENTRIES)]
+    np.testing.assert_array_equal(tab.tables("565").symbols()["sqrt10Table"], want)
+
+
+def _program(text: str):
+    return assemble_text(".586\n.MODEL FLAT\n.DATA\n" + text + "\n.CODE\nf PROC\nret\n"
+                         "f ENDP\nEND\n")
+
+
+def test_images_follow_the_declarations():
+    """A table declared DD gets its values zero-extended to dwords, DW keeps words; a
+    symbol the program does not declare is not written."""
+    t = tab.tables("565")
+    images = t.images(_program("MarbleTable DD 5000 DUP(0)\ngrayTable DW 512 DUP(0)"))
+    assert set(images) == {"MarbleTable", "grayTable"}
+    assert images["MarbleTable"].dtype == np.uint32 and images["grayTable"].dtype == np.uint16
+    np.testing.assert_array_equal(images["MarbleTable"], t.marble.astype(np.int64))
+    with pytest.raises(ValueError, match="holds 20 bytes"):
+        t.images(_program("MarbleTable DD 5 DUP(0)"))
+    with pytest.raises(ValueError, match="1-byte entries"):
+        t.images(_program("grayTable DB 512 DUP(0)"))
+
+
+def test_grad_pairs_hold_two_adjacent_corners():
+    """gradPairs[k] = G[P[k mod 256]] | G[P[(k + 1) mod 256]] << 32 (gx low word), from the
+    lattice itself; octPerm is perm."""
+    t = tab.tables("565")
+    lat = t.lattice
+    g = lat.gradients.astype(np.int64) & 0xFFFF
+    word = g[:, 0] | (g[:, 1] << 16)
+    k = np.arange(tab.GRAD_ENTRIES)
+    want = word[lat.perm[k % 256]] | (word[lat.perm[(k + 1) % 256]] << 32)
+    np.testing.assert_array_equal(t.symbols()["gradPairs"].astype(np.int64), want)
+    np.testing.assert_array_equal(t.symbols()["octPerm"], t.perm)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from functools import cache
 
+from pentsim.isa.mnemonics import STRING
 from pentsim.masm.program import SIZE_NAMES, Imm, Instr, Mem, Reg, Target
 
 
@@ -43,10 +44,18 @@ def keystone_text(instr: Instr) -> str:
             terms.append(hex(op.disp) if not terms else
                          hex(op.disp - (1 << 32) if op.disp >> 31 else op.disp))
             seg = f"{op.segment}:" if op.segment else ""
-            ptr = f"{SIZE_NAMES[op.size]} ptr " if op.size else ""
+            ptr = f"{SIZE_NAMES[op.size]} ptr " if op.size in SIZE_NAMES else ""  # not images
             ops.append(f"{ptr}{seg}[{' + '.join(terms)}]".replace("+ -", "- "))
-    mnemonic = {"fwait": "wait"}.get(instr.mnemonic, instr.mnemonic)
-    return f"{mnemonic} {', '.join(ops)}".strip()
+    # keystone's names: PUSHA/POPA are 16-bit in MASM (66h) but 32-bit in keystone, which
+    # names the 16-bit ones PUSHAW/POPAW; XLAT is XLATB
+    mnemonic = {"fwait": "wait", "pusha": "pushaw", "popa": "popaw",
+                "xlat": "xlatb"}.get(instr.mnemonic, instr.mnemonic)
+    if instr.mnemonic == "xlat":
+        ops = []
+    if instr.mnemonic in STRING:
+        mnemonic = instr.mnemonic[:-1]  # keystone knows MOVSD only as SSE2: say MOVS + operands
+    prefix = f"{instr.rep} " if instr.rep else "lock " if instr.lock else ""
+    return f"{prefix}{mnemonic} {', '.join(ops)}".strip()
 
 
 def disassemble(code: bytes, address: int) -> str:

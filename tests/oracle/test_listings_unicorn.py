@@ -58,16 +58,24 @@ def _any_float_bits(rng) -> int:
     return int(rng.integers(0, 1 << 32))
 
 
+
+def _part2_inputs(r) -> tuple[dict, tuple]:
+    return ({"low_z": _qword(r), "high_z": _qword(r), "z_inc": _qword(r),
+             "n_groups": _dword(r.integers(0, 65)), "x0": _dword(r.integers(0, 4)),
+             "colors": _words(r, 256), "screen": _words(r, 260), "zbuf": _words(r, 260)}, ())
+
+
+def _perspective_inputs(r) -> tuple[dict, tuple]:
+    return ({k: _dword(r.integers(0, 1 << 32)) for k in ("u", "v", "du", "dv", "ddu", "ddv")}
+            | {"n_iter": _dword(r.integers(1, 65))}, ())
+
 # entry -> (file, inputs(rng) -> (memory, args))
 LISTINGS = {
     "zbuf_part1": ("asm/article/zbuf_part1.asm",
                    lambda r: ({"z_start": _dword(r.integers(0, 1 << 32)),
                                "dz": _dword(r.integers(0, 1 << 32))}, ())),
-    "zbuf_part2": ("asm/article/zbuf_part2.asm",
-                   lambda r: ({"low_z": _qword(r), "high_z": _qword(r), "z_inc": _qword(r),
-                               "n_groups": _dword(r.integers(0, 65)),
-                               "x0": _dword(r.integers(0, 4)), "colors": _words(r, 256),
-                               "screen": _words(r, 260), "zbuf": _words(r, 260)}, ())),
+    "zbuf_part2": ("asm/article/zbuf_part2.asm", _part2_inputs),
+    "zbuf_part2 (tuned)": ("asm/kernels/zbuf_part2_tuned.asm", _part2_inputs),
     "zbuf_part34": ("asm/article/zbuf_part34.asm",
                     lambda r: ({"low_z": _qword(r), "n_end": _dword(r.integers(0, 4)),
                                 "x0": _dword(r.integers(0, 4)), "colors": _words(r, 4),
@@ -82,15 +90,15 @@ LISTINGS = {
                        lambda r: ({"ftol_in": _dword(_float_bits(r))}, ())),
     "_fast_ftol": ("asm/article/fast_ftol.asm", lambda r: ({}, (_float_bits(r),))),
     "_c_ftol": ("asm/kernels/c_ftol.asm", lambda r: ({}, (_float_bits(r),))),
-    "perspective_setup": ("asm/kernels/perspective_setup.asm",
-                          lambda r: ({k: _dword(r.integers(0, 1 << 32))
-                                      for k in ("u", "v", "du", "dv", "ddu", "ddv")}
-                                     | {"n_iter": _dword(r.integers(1, 65))}, ())),
+    "perspective_setup": ("asm/kernels/perspective_setup.asm", _perspective_inputs),
+    "perspective_setup (first)": ("asm/kernels/first/perspective_setup.asm",
+                                  _perspective_inputs),
 }
 
 
 # Programs with their own unicorn comparison, and modules INCLUDEd by one (no END).
 COVERED_ELSEWHERE = {"asm/kernels/passes.asm": "tests/kernels/test_unicorn.py",
+                     "asm/kernels/first/passes.asm": "tests/kernels/test_unicorn.py",
                      "asm/kernels/variants/variants.asm": "tests/kernels/test_variants.py",
                      "asm/kernels/scene.asm": "tests/scene/test_scene_unicorn.py"}
 
@@ -129,4 +137,4 @@ def test_listing_agrees_with_unicorn(entry):
         memory, args = inputs(rng)
         regs = {n: int(rng.integers(0, 1 << 32)) for n in GPR32 if n != "esp"}
         where = f"{entry} case {case}: inputs {memory} args {args} regs {regs}"
-        assert_agrees_with_unicorn(program, entry, regs, memory, args, where)
+        assert_agrees_with_unicorn(program, entry.split()[0], regs, memory, args, where)

@@ -44,7 +44,7 @@ def _float(rng) -> float:
 
 
 def _memory(rng, program) -> dict:
-    memory = {name: data.tobytes() for name, data in tables("565").symbols().items()}
+    memory = {name: data.tobytes() for name, data in tables("565").images(program).items()}
     memory["lightKa"] = np.full(4, KA_Q8, dtype=np.int16).tobytes()
     memory["lightKds"] = np.full(4, KDS_Q8 << 4, dtype=np.int16).tobytes()
     memory[ZROW] = rng.integers(-0x8000, 0x8000, 72, dtype=np.int16).tobytes()
