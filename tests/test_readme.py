@@ -21,7 +21,7 @@ def _python_blocks() -> list[str]:
 
 
 def test_the_python_snippet_runs_and_times_the_input_it_ran(monkeypatch):
-    (snippet,) = _python_blocks()
+    (snippet,) = [b for b in _python_blocks() if "time_call(" in b]
     monkeypatch.chdir(ROOT)
     namespace: dict = {}
     with contextlib.redirect_stdout(io.StringIO()) as out:
@@ -39,7 +39,8 @@ def test_the_python_snippet_runs_and_times_the_input_it_ran(monkeypatch):
 
 def test_run_time_call_and_report_take_the_same_inputs():
     inputs = [p for name, p in inspect.signature(run).parameters.items()
-              if name not in ("program", "trace")]
+              if name in ("entry", "regs", "memory", "args", "max_steps")]
+    assert len(inputs) == 5
     for other in (time_call, timed_report):
         params = inspect.signature(other).parameters
         for p in inputs:

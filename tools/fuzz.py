@@ -245,19 +245,20 @@ class _CachedIncludes:
 
 def _remembered(encode: Callable) -> Callable:
     """`encode`, remembering its results: it is a pure function of the mnemonic, the
-    operands and the address (the location only goes into an error, which is not kept),
+    operands, the address and any prefix (the location only goes into an error, which is
+    not kept),
     and the unmutated part of a listing asks for the same encodings case after case and
     pass after pass of the layout."""
     results: dict = {}
 
-    def remembered(mnemonic, ops, address, loc):
-        key = (mnemonic, ops, address)
+    def remembered(mnemonic, ops, address, loc, *more, **named):
+        key = (mnemonic, ops, address, more, tuple(sorted(named.items())))
         try:
             found = results.get(key)
         except TypeError:  # an operand that cannot be a key: encode it every time
-            return encode(mnemonic, ops, address, loc)
+            return encode(mnemonic, ops, address, loc, *more, **named)
         if found is None:
-            found = results[key] = encode(mnemonic, ops, address, loc)
+            found = results[key] = encode(mnemonic, ops, address, loc, *more, **named)
             if len(results) > 200_000:
                 results.clear()
         return found
