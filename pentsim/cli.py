@@ -104,7 +104,7 @@ def _report(args: argparse.Namespace) -> int:
     program = _assembled(args.file)
     regs, memory, call_args = parse_inputs(args)
     memory = memory_fitting(program, memory)
-    options = Options(cpu=args.cpu, disabled=frozenset(args.no))
+    options = Options(cpu=args.cpu, disabled=frozenset(args.no), memo=not args.no_memo)
     report = timed_report(program, args.entry, args.model, options, args.warm, regs, memory,
                           call_args, args.max_steps, steps=bool(args.html))
     for warning in report.warnings:
@@ -196,6 +196,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "count (one clock per instruction)")
     c.add_argument("--no", action="append", default=[], metavar="RULE",
                    help="switch a rule off (ablation); repeatable; see --list-rules")
+    c.add_argument("--no-memo", action="store_true", help="time every step of the full "
+                   "model, without replaying blocks (the same report, slower: to compare)")
     c.add_argument("--html", metavar="OUT.html", help="write the interactive page instead: "
                    "source, table, U/V timeline with stall reasons, step mode")
     c.add_argument("--timeline", action="store_true", help="also print the U/V timeline")

@@ -118,10 +118,11 @@ class BatchKernelMachine:
         else:
             b.write(where, np.uint32(value & 0xFFFFFFFF))
 
-    def call(self, entry: str, args: Sequence[int | np.ndarray], rows: Sequence[int]) -> None:
+    def call(self, entry: str, args: Sequence[int | np.ndarray], rows: Sequence[int]
+             ) -> np.ndarray:
         """One call in every lane of the prepared batch (an argument is one value or one per
         lane); lane k draws scanline rows[k] (the lanes past len(rows) are padding), and a
-        fault names it."""
+        fault names it. Returns the steps of each of `rows`."""
         b = self.batch
         assert b is not None
         scalar0 = b.scalar_steps
@@ -134,6 +135,7 @@ class BatchKernelMachine:
             where = f"scanline {rows[min(lane, len(rows) - 1)]}"
             fault.hint = f"{fault.hint}; {where}" if fault.hint else where
             raise fault
+        return result.steps[:len(rows)]
 
     def _span_turbulence(self, scene: Scene, column: SpanColumn, rows: list[int]
                          ) -> np.ndarray:

@@ -86,11 +86,12 @@ def test_error_stays_within_the_rows_spread_and_shrinks_with_k(marble):
     assert estimates[16].timed_rows == 4 and estimates[8].timed_rows == 8
 
 
-def test_a_rates_model_time_falls_with_k(marble):
-    # Timing a row costs a model run (about 3 µs per instruction); warming only replays
-    # its memory accesses. So the rate-K model's time falls as K grows.
-    times = [e.model_s for e in marble.estimates()]
-    assert times[0] > 2 * times[-1]
+def test_a_rates_model_times_fewer_instructions_as_k_grows(marble):
+    # Rate K times rows 0, K, 2K, ... of the 64: 64, 32, 16, 8 and 4 rows of 32 pixels.
+    estimates = marble.estimates()
+    assert [e.timed_rows for e in estimates] == [64, 32, 16, 8, 4]
+    timed = [e.timed_instructions for e in estimates]
+    assert timed == sorted(timed, reverse=True) and timed[0] == estimates[0].instructions
 
 
 # ---- the estimator on hand-made costs ---------------------------------------------------
