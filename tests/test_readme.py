@@ -21,7 +21,7 @@ def _python_blocks() -> list[str]:
 
 
 def test_the_python_snippet_runs_and_times_the_input_it_ran(monkeypatch):
-    (snippet,) = [b for b in _python_blocks() if "time_call(" in b]
+    (snippet,) = [b for b in _python_blocks() if "pentsim.load(" in b]
     monkeypatch.chdir(ROOT)
     namespace: dict = {}
     with contextlib.redirect_stdout(io.StringIO()) as out:

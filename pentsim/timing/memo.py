@@ -5,7 +5,8 @@ control transfer, or at the end of the Trace) are a function of three things alo
 
 1. the block: its static instructions (its first instruction and length say which, once
    its steps are checked to run them in order, as a Trace of the interpreter does), and
-   whether it ends the Trace (the last step then pairs with nothing: "end of trace");
+   the instruction that follows it, or none when it ends the Trace (the reason on the last
+   step names the next instruction, "cannot pair after a branch", or "end of trace");
 2. the pipeline state on entry, `P55CModel.pipeline_state()`: every attribute `_reset_run`
    sets, in a normal form relative to the entry clock c0 (`P55CModel.PIPELINE_STATE`);
 3. the outcomes of the block's address-dependent events, in order: the data cache's answer
@@ -58,8 +59,9 @@ address of an access. Those addresses are not in the key: while a block is simul
 access address is an `int` that formats as a marker of its position in the block
 (`_Address`), so the stored detail says which access it names, and each replay writes the
 address of that access into it. (The model formats addresses only with format specs, as
-f-strings do; the tests that compare every report with and without memoization would see
-an address taken any other way.)
+f-strings do, or names them through `Places.address`, which hands a stand-in to the
+`PLACE` spec so that each replay names its own access by symbol; the tests that compare
+every report with and without memoization would see an address taken any other way.)
 
 What this leaves to simulation, every time: blocks with an instruction whose clocks the
 model takes from the run's data (`TimingClass.data`: a REP string's iterations, PUSHA's
@@ -73,12 +75,14 @@ Disabled rules change nothing above: a rule that is off only removes comparisons
 from __future__ import annotations
 
 from bisect import bisect_left
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from pentsim.exec.machine import Trace
 from pentsim.masm.program import Program
 from pentsim.timing.options import Options
 from pentsim.timing.p55c import _BRANCHES, P55CModel, _aligned, bank_conflict
+from pentsim.timing.reasons import PLACE, AddressStandIn
 from pentsim.timing.timeline import Stall, Timeline
 
 MAX_ENTRIES = 20_000  # memo entries a model keeps (each holds a block's rows: a few KB)
@@ -113,7 +117,7 @@ class _Entry:
     exit: int  # the exit state's id
 
 
-class _Address(int):
+class _Address(AddressStandIn):
     """A data address that formats as a marker of its access position in the block."""
 
     def __new__(cls, value: int, position: int):
@@ -204,6 +208,7 @@ class MemoModel(P55CModel):
     def run(self, trace: Trace) -> Timeline:
         steps = trace.steps
         timeline = MemoTimeline(self.name, self.opt.cpu)
+        timeline.place = self.places.address
         pieces = timeline.pieces
         self._reset_run(trace)
         n, k, clock = len(steps), 0, 0
@@ -215,7 +220,7 @@ class MemoModel(P55CModel):
         while k < n:
             first = steps[k][0]
             stop = min(k + lengths[first], n)
-            block = (first, stop - k, stop == n)
+            block = (first, stop - k, steps[stop][0] if stop < n else -1)  # -1: the end
             stats.blocks += 1
             events = None
             fetched = self.fetched_line
@@ -243,7 +248,8 @@ class MemoModel(P55CModel):
                 entry = _entry(rows, steps, k, clock, self.clock, state)
                 if len(memo) < MAX_ENTRIES:
                     memo[self._key(block, entry_state, events)] = entry
-                _fill_rows(entry, rows, 0, [steps[k + j][1][i][0] for j, i in entry.sources])
+                _fill_rows(entry, rows, 0, [steps[k + j][1][i][0] for j, i in entry.sources],
+                           self.places.address)
             pieces.append(rows)
             stats.steps += stop - k
             clock, live, k = self.clock, True, stop
@@ -253,7 +259,7 @@ class MemoModel(P55CModel):
         return timeline
 
     def _key(self, block: tuple, state: int, events: tuple) -> tuple:
-        """The memo key: the block (first instruction, steps, whether it ends the Trace),
+        """The memo key: the block (first instruction, steps, the next one or -1 at the end),
         the entry state's id and the block's events (see the class docstring)."""
         return block, state, events
 
@@ -269,8 +275,9 @@ class MemoModel(P55CModel):
         data, runs its instructions in order, and on the P54C (first-time pairing) one
         whose instructions all ran before."""
         ok = self.eligible.get(block)
-        first, length, at_end = block
+        first, length, successor = block
         if ok is None:
+            at_end = successor < 0
             # a slot ends with it: at a control transfer (or the Trace's end), not at the
             # program's last instruction only
             ok = (at_end or self.info[first + length - 1].kind in _BRANCHES) and \
@@ -507,31 +514,35 @@ def _template(stall: Stall, where: list, sources: dict[int, int]) -> Stall | tup
     return (stall.reason, stall.clocks, tuple(parts))
 
 
-def _filled(template: Stall | tuple, addresses: list[int]) -> Stall:
+def _filled(template: Stall | tuple, addresses: list[int], place: Callable) -> Stall:
     if isinstance(template, Stall):
         return template
     reason, clocks, parts = template
     return Stall(reason, clocks, "".join(
-        part if i % 2 == 0 else format(addresses[part[0]], part[1])
+        part if i % 2 == 0 else
+        place(addresses[part[0]]) if part[1] == PLACE else format(addresses[part[0]], part[1])
         for i, part in enumerate(parts)))
 
 
-def _fill_rows(entry: _Entry, records: list, base: int, addresses: list[int]) -> None:
+def _fill_rows(entry: _Entry, records: list, base: int, addresses: list[int],
+               place: Callable) -> None:
     """Write the named accesses' addresses into the rows from `base` whose stalls name
-    them."""
+    them (`place`: how a report names an address, `Places.address`)."""
     for row, stalls in entry.fixups:
         r = records[base + row]
-        records[base + row] = (*r[:6], tuple(_filled(t, addresses) for t in stalls), r[7])
+        records[base + row] = (*r[:6], tuple(_filled(t, addresses, place) for t in stalls),
+                               r[7])
 
 
-def _replay(entry: _Entry, k: int, c0: int, addresses: list[int], records: list) -> None:
+def _replay(entry: _Entry, k: int, c0: int, addresses: list[int], records: list,
+            place: Callable) -> None:
     """Append a memo entry's rows for the block issued from step k at clock c0, whose
     named accesses had `addresses`."""
     base = len(records)
     records.extend([(k + i, instr, pipe, c0 + dc, d, None if q is None else k + q, st, u)
                     for i, (instr, pipe, dc, d, q, st, u) in enumerate(entry.rows)])
     if entry.fixups:
-        _fill_rows(entry, records, base, addresses)
+        _fill_rows(entry, records, base, addresses, place)
 
 
 class MemoTimeline(Timeline):
@@ -540,6 +551,7 @@ class MemoTimeline(Timeline):
     render that wants only the clocks never builds the rows."""
 
     pieces: list
+    place: Callable  # how the report names an address (`Places.address`)
 
     @property  # type: ignore[override]
     def records(self) -> list[tuple]:
@@ -549,7 +561,7 @@ class MemoTimeline(Timeline):
                 if type(piece) is list:
                     rows += piece
                 else:
-                    _replay(*piece, rows)
+                    _replay(*piece, rows, self.place)
             self.pieces = []
         return self._rows
 

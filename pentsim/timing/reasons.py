@@ -20,6 +20,14 @@ from bisect import bisect_right
 from pentsim.exec.machine import STACK_SIZE, STACK_TOP
 from pentsim.masm.program import Instr, Program
 
+PLACE = "place"  # the format spec under which an `AddressStandIn` names its access
+
+
+class AddressStandIn(int):
+    """An access's address whose text the memoized model writes in at each replay
+    (timing/memo.py): `Places.address` leaves it to `format(address, PLACE)`, so a stored
+    detail names the access, not the address it had the first time."""
+
 
 class Places:
     """Where instructions and data addresses are, in the words of a report."""
@@ -50,6 +58,8 @@ class Places:
     def address(self, address: int) -> str:
         """`x0+0x10 (0x00400630)` inside the program's data, `stack+0x1f0 (…)` on the
         stack, the bare address elsewhere (a harness buffer)."""
+        if isinstance(address, AddressStandIn):
+            return format(address, PLACE)
         text = self._cache.get(address)
         if text is None:
             text = f"{address:#010x}"

@@ -298,7 +298,8 @@ def test_a_replayed_stall_names_its_own_access():
     timeline = model.run(traces[-1])
     details = [s.detail for r in timeline.records for s in r[6] if s.reason == "misaligned"]
     base = program.symbols["buf"].value
-    assert details == [f"4-byte access at {base + 3 * i:#x}" for i in range(12, 24) if i % 4]
+    assert details == [f"4-byte access at buf+{3 * i:#x} ({base + 3 * i:#010x}) is misaligned"
+                       for i in range(12, 24) if i % 4]
     assert model.stats.hits > 0 and isinstance(timeline, MemoTimeline)
     assert any(entry.fixups for entry in model.memo.values())
 

@@ -30,7 +30,10 @@ from tests.timing.test_memo import Recorder, _traces, run_random, time_both
 # The events tuple: (data, code, answer, banks, facts); data entries (access, missed,
 # misaligned).
 EVENT_MUTANTS = {
-    "block end": lambda block, state, e: ((*block[:2], False), state, e),
+    "block end": lambda block, state, e: ((*block[:2], 0), state, e),
+    # only whether the Trace ends there, not which instruction follows (the branch's
+    # "cannot pair after a branch" names it)
+    "successor": lambda block, state, e: ((*block[:2], block[2] < 0), state, e),
     "entry state": lambda block, state, e: (block, 0, e),
     "data events": lambda block, state, e: (block, state, ((),) + e[1:]),
     "misalignment": lambda block, state, e: (
