@@ -298,13 +298,14 @@ def listing_case(top: Path, outcome: Outcome) -> None:
 
 
 def fuzz_listings(cases: int, seed: int, small_only: bool, outcome: Outcome,
-                  only: int | None = None, progress: int = 0) -> None:
-    """`cases` mutated listings (or case `only`); with `progress`, a line every that many."""
+                  only: int | None = None, progress: int = 0, first: int = 0) -> None:
+    """`cases` mutated listings from case `first` (or case `only`); with `progress`, a line
+    every that many. Cases are independent, so a range can run in another process."""
     seeds = listings(small_only)
     originals = {target: target.read_bytes() for target, _ in seeds}
     start = time.perf_counter()
     with _CachedIncludes().installed() as files:
-        for n in range(cases) if only is None else (only,):
+        for n in range(first, first + cases) if only is None else (only,):
             rng = random.Random(f"{seed}:{n}")
             target, top = rng.choice(seeds)
             files.target, files.data = target.resolve(), mutate(originals[target], rng)
@@ -393,10 +394,10 @@ def cli_case(argv: list[str], must_fail: bool, outcome: Outcome) -> None:
 
 
 def fuzz_command_lines(cases: int, seed: int, outcome: Outcome, folder: Path,
-                       only: int | None = None) -> None:
+                       only: int | None = None, first: int = 0) -> None:
     files = _cli_files(folder)
     with _CachedIncludes().installed():
-        for n in range(cases) if only is None else (only,):
+        for n in range(first, first + cases) if only is None else (only,):
             rng = random.Random(f"cli:{seed}:{n}")
             argv, must_fail = command_line(rng, files)
             _timed(lambda a=argv, f=must_fail: cli_case(a, f, outcome), outcome,
@@ -464,14 +465,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--benchmark", action="store_true",
                         help=f"{BENCHMARK_CASES:,} cases over every listing")
     parser.add_argument("--only", type=int, metavar="N", help="replay case N alone")
+    parser.add_argument("--first", type=int, default=0, metavar="N",
+                        help="start at case N (a share of a run for another process: "
+                        "--first 50000 --cases 50000 --all is the benchmark's second half)")
     args = parser.parse_args(argv)
+    if args.first < 0 or args.cases < 1:
+        parser.error("--first must be >= 0 and --cases >= 1")
     cases, small = (BENCHMARK_CASES, False) if args.benchmark else (args.cases, not args.all)
     failed = False
     if args.mode in ("listings", "both"):
         outcome = Outcome()
         start = time.perf_counter()
         fuzz_listings(cases, args.seed, small, outcome, args.only,
-                      progress=5_000 if args.benchmark else 0)
+                      progress=5_000 if args.benchmark or cases >= 20_000 else 0,
+                      first=args.first)
         outcome.seconds = time.perf_counter() - start
         print(report("mutated listings" + ("" if small else " (every listing)"), outcome,
                      args.seed), flush=True)
@@ -482,7 +489,8 @@ def main(argv: list[str] | None = None) -> int:
         outcome = Outcome()
         start = time.perf_counter()
         with tempfile.TemporaryDirectory() as folder:
-            fuzz_command_lines(cases, args.seed, outcome, Path(folder), args.only)
+            fuzz_command_lines(cases, args.seed, outcome, Path(folder), args.only,
+                               args.first)
         outcome.seconds = time.perf_counter() - start
         print(report("command lines", outcome, args.seed), flush=True)
         failed |= bool(outcome.tracebacks or outcome.hangs)

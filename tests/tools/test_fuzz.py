@@ -63,3 +63,20 @@ def test_a_hang_is_counted(monkeypatch):
     outcome = fuzz.Outcome()
     fuzz.fuzz_listings(2, SEED, True, outcome)
     assert outcome.hangs == 2 and outcome.tracebacks == 0
+
+
+def test_a_range_of_cases_is_the_same_cases_as_in_the_whole_run(monkeypatch):
+    """--first N --cases M runs cases N..N+M-1 of the seed: a run split over processes
+    covers exactly the cases of one run."""
+    made: list[bytes] = []
+    mutate = fuzz.mutate
+
+    def recorded(data, rng):
+        made.append(out := mutate(data, rng))
+        return out
+
+    monkeypatch.setattr(fuzz, "mutate", recorded)
+    fuzz.fuzz_listings(6, 5, True, fuzz.Outcome())
+    whole, made[:] = made[:], []
+    fuzz.fuzz_listings(3, 5, True, fuzz.Outcome(), first=3)
+    assert made == whole[3:] and whole[:3] != whole[3:]
