@@ -13,25 +13,42 @@ import json
 import sys
 from collections.abc import Sequence
 
+from pentsim import __version__
 from pentsim.charts import simulator as chart_commands
 from pentsim.charts.methods import add_methods_parser
-from pentsim.exec.run import Run, run
-from pentsim.expect import check, expectation_path
-from pentsim.inputs import add_cpu_argument, add_input_arguments, parse_inputs
-from pentsim.isa import f80, registers
+from pentsim.exec.run import run
+from pentsim.expect import NoExpectations, check, expectation_path
+from pentsim.inputs import (
+    add_cpu_argument,
+    add_input_arguments,
+    at_least,
+    memory_fitting,
+    negative_values_attached,
+    parse_inputs,
+)
 from pentsim.latency import command as latency_command
 from pentsim.masm import assemble
 from pentsim.masm.errors import PentsimError
 from pentsim.masm.listing import includers, listing, to_json, to_source
+from pentsim.masm.source import shown_name
 from pentsim.render import command as render_command
 from pentsim.report import diff_command
 from pentsim.report.report import timed_report
+from pentsim.report.state import state_json, state_text
 from pentsim.scene import command as scene_command
 from pentsim.scene.chart import add_scene_chart_parser
 from pentsim.schedule import command as schedule_command
 from pentsim.timing import MODELS, RULES, Options
 
 EXIT_USER_ERROR = 2
+
+
+def _assembled(path: str):
+    """The Program at `path`; the assembler's warnings go to stderr."""
+    program = assemble(path)
+    for warning in program.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    return program
 
 
 def _parse(args: argparse.Namespace) -> int:
@@ -44,7 +61,7 @@ def _parse(args: argparse.Namespace) -> int:
                                    "INCLUDEs it", "write a wrapper that declares what it uses "
                                    "and INCLUDEs it, then parse the wrapper")
             fragment, path = path, str(users[0])
-        program = assemble(path)
+        program = _assembled(path)
         if args.json:
             print(json.dumps(to_json(program), indent=2))
         elif args.source:
@@ -55,67 +72,20 @@ def _parse(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    program = assemble(args.file)
+    program = _assembled(args.file)
     regs, memory, call_args = parse_inputs(args)
+    memory = memory_fitting(program, memory)
     result = run(program, args.entry, regs=regs, memory=memory, args=call_args,
                  max_steps=args.max_steps, engine=args.engine)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.json:
-        print(json.dumps(_run_json(result), indent=2))
+        print(json.dumps(state_json(result), indent=2))
     else:
-        sys.stdout.write(_run_text(result))
+        sys.stdout.write(state_text(result))
     return 0
 
 
-def _run_json(result: Run) -> dict:
-    regs = result.regs
-    width = {"eflags": 8, "fpu_cw": 4, "fpu_sw": 4, "fpu_tags": 4}
-    shown = {}
-    for name, value in regs.items():
-        digits = 16 if name.startswith("mm") else 20 if name.startswith("st") else \
-            width.get(name, 8)
-        shown[name] = f"0x{value:0{digits}x}"
-    memory = {d.name: result.memory(d.name).hex(" ")
-              for d in result.program.data_items if d.name}
-    return {"regs": shown, "memory": memory, "steps": result.steps,
-            "warnings": result.warnings}
-
-
-def _run_text(result: Run) -> str:
-    regs, changed = result.regs, result.changed()
-    tags = result.machine.state.tags
-    top = result.machine.state.top
-    lines = [f"{result.program.path}: {result.steps} instructions executed; the entry "
-             "returned", "registers (* = changed by the run):"]
-
-    def cell(name: str, text: str) -> str:
-        return f"{'*' if name in changed else ' '} {name:<6} {text}"
-
-    lines += ["  ".join(cell(n, f"{regs[n]:08x}") for n in registers.GPR32[i:i + 4])
-              for i in (0, 4)]
-    lines += ["  ".join(cell(f"mm{i}", f"{regs[f'mm{i}']:016x}") for i in range(j, j + 4))
-              for j in (0, 4)]
-    for j in range(8):
-        empty = tags[(top + j) & 7] == 3
-        value = "empty" if empty else f"{regs[f'st{j}']:020x}  {f80.to_float(regs[f'st{j}'])!r}"
-        lines.append(cell(f"st{j}", value))
-    flags = regs["eflags"]
-    names = " ".join(n for n, bit in (("CF", 1), ("PF", 4), ("AF", 16), ("ZF", 64),
-                                      ("SF", 128), ("DF", 1024), ("OF", 2048)) if flags & bit)
-    lines.append(cell("eflags", f"{flags:08x} [{names}]"))
-    lines.append(cell("fpu_cw", f"{regs['fpu_cw']:04x}") + "  " +
-                 cell("fpu_sw", f"{regs['fpu_sw']:04x}") + "  " +
-                 cell("fpu_tags", f"{regs['fpu_tags']:04x}"))
-    lines.append("memory:")
-    for d in result.program.data_items:
-        if not d.name:
-            continue
-        data = result.memory(d.name)
-        for k in range(0, max(len(data), 1), 16):
-            label = f"{d.name} ({d.kind.upper()}, {len(data)} bytes)" if k == 0 else ""
-            lines.append(f"  {d.address + k:08X}  {data[k:k + 16].hex(' '):<47}  {label}")
-    return "\n".join(lines) + "\n"
 
 
 def _list_rules() -> int:
@@ -131,8 +101,9 @@ def _report(args: argparse.Namespace) -> int:
         return _list_rules()
     if not args.file:
         raise PentsimError("pentsim report needs a FILE (or --list-rules)")
-    program = assemble(args.file)
+    program = _assembled(args.file)
     regs, memory, call_args = parse_inputs(args)
+    memory = memory_fitting(program, memory)
     options = Options(cpu=args.cpu, disabled=frozenset(args.no), memo=not args.no_memo)
     report = timed_report(program, args.entry, args.model, options, args.warm, regs, memory,
                           call_args, args.max_steps, steps=bool(args.html))
@@ -150,15 +121,26 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> int:
-    failed = 0
+    """Check every file given: one line per difference or 'ok'; a listing without an
+    expectation file is named and skipped. Exit 2 if any file had an error, else 1 if any
+    expectation differed."""
+    errors = failed = 0
     for path in args.files:
-        diffs = check(path)
+        try:
+            diffs = check(path)
+        except NoExpectations as e:
+            print(e.message)
+            continue
+        except PentsimError as e:
+            print(e.render(), file=sys.stderr)
+            errors += 1
+            continue
         for line in diffs:
             print(line)
         failed += bool(diffs)
         if not diffs:
             print(f"{expectation_path(path)}: ok")
-    return 1 if failed else 0
+    return EXIT_USER_ERROR if errors else 1 if failed else 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -167,6 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="A cycle-approximate Pentium MMX (P55C) simulator for MASM listings.",
         epilog="Run 'pentsim COMMAND --help' for the options of one command.",
     )
+    parser.add_argument("--version", action="version", version=f"pentsim {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     p = commands.add_parser(
@@ -218,7 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--html", metavar="OUT.html", help="write the interactive page instead: "
                    "source, table, U/V timeline with stall reasons, step mode")
     c.add_argument("--timeline", action="store_true", help="also print the U/V timeline")
-    c.add_argument("--timeline-limit", type=int, default=200, metavar="N",
+    c.add_argument("--timeline-limit", type=at_least(1, 200), default=200, metavar="N",
                    help="issue slots the timeline shows (default 200)")
     c.add_argument("--list-rules", action="store_true",
                    help="list the timing rules with their sources and exit")
@@ -226,10 +209,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     k = commands.add_parser(
         "check", help="compare cycle reports with NAME.expect.toml regression expectations",
-        description="For each listing (or its NAME.expect.toml), run it as the [call] table "
+        description="For each listing (or its NAME.expect.toml), run it as each [[runs]] table "
                     "says and compare each region's instructions, clocks, paired, "
                     "pairing_pct, cpi or executions with the expected values. Prints one "
-                    "line per difference and exits 1 if there is any.")
+                    "line per difference; a listing without expectations is named and "
+                    "skipped. Exits 1 if any value differs, 2 if a file has an error.")
     k.add_argument("files", nargs="+", metavar="FILE", help="x.asm or x.expect.toml")
     k.set_defaults(handler=_check)
 
@@ -243,7 +227,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(negative_values_attached(
+        sys.argv[1:] if argv is None else argv))
     try:
         return args.handler(args)
     except PentsimError as e:
@@ -251,6 +236,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USER_ERROR
     except BrokenPipeError:  # `pentsim parse … | head`
         return 0
+    except OSError as e:  # a file name the system refuses (too long, …): the user's to fix
+        print(f"error: {shown_name(e.filename or '')}: {e.strerror or e}", file=sys.stderr)
+        return EXIT_USER_ERROR
 
 
 if __name__ == "__main__":

@@ -50,7 +50,14 @@ from pentsim.exec.lane_compile import build_lanes
 from pentsim.exec.lane_memory import LaneMemory
 from pentsim.exec.lane_operands import HALTED, Diverge, LaneContext, NeedsScalar
 from pentsim.exec.lane_state import Home, LaneState
-from pentsim.exec.machine import DEFAULT_MAX_STEPS, STACK_TOP, Machine, _raw, set_register
+from pentsim.exec.machine import (
+    DEFAULT_MAX_STEPS,
+    STACK_TOP,
+    Machine,
+    _fitting,
+    _raw,
+    set_register,
+)
 from pentsim.exec.memory import MemoryFault
 from pentsim.exec.state import CpuState
 from pentsim.isa import registers
@@ -157,6 +164,8 @@ class Batch:
         `Machine.set_register` does."""
         key = name.lower()
         per_lane = np.broadcast_to(np.asarray(values, dtype=object), (self.lanes,))
+        for value in dict.fromkeys(int(v) for v in per_lane):  # the scalar rules: names,
+            set_register(CpuState(), name, value)  # ranges and ESP refuse what they refuse
         if key in registers.GPR32:
             self.state.gpr[registers.GPR32.index(key)] = _uint(per_lane, 32)
             return
@@ -213,6 +222,9 @@ class Batch:
             self.set_register(name, value)
         esp = STACK_TOP - 4 * (len(args) + 1)
         words = [np.full(self.lanes, RETURN_SENTINEL, np.uint32)]
+        for n, a in enumerate(args, 1):  # an argument that does not fit is refused, not cut
+            for value in dict.fromkeys(int(v) for v in np.ravel(a)):
+                _fitting(f"argument {n}", value, 32)
         words += [np.broadcast_to(np.asarray(a, dtype=np.int64) & 0xFFFFFFFF,
                                   (self.lanes,)).astype(np.uint32) for a in args]
         self.write_lanes(esp, np.stack(words, axis=1))

@@ -12,11 +12,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import groupby
 
 import numpy as np
 
 from pentsim.exec.compile import RETURN_SENTINEL, compile_program
-from pentsim.exec.faults import ExecFault, Halt, StepLimit
+from pentsim.exec.faults import ExecFault, Halt, RanPastEnd, StepLimit
 from pentsim.exec.memory import Memory, MemoryFault, TracingMemory
 from pentsim.exec.state import CpuState
 from pentsim.isa import registers
@@ -28,6 +29,8 @@ STACK_SIZE = 64 * 1024
 STACK_TOP = 0x00F00000  # the stack region is [STACK_TOP - STACK_SIZE, STACK_TOP)
 BUFFER_BASE = 0x01000000  # harness buffers are placed from here, page by page
 DEFAULT_MAX_STEPS = 50_000_000
+STACK_WINDOW = 256  # ESP this close to the bottom of the stack when a push faults: overflow
+STACK_RETURNS_SHOWN = 4  # return addresses a stack-overflow message lists, newest first
 _BRANCH_KINDS = {"jcc", "loop", "loopcc", "jecxz"}
 
 
@@ -109,22 +112,40 @@ def _raw(data) -> bytes:
     return bytes(data)
 
 
+def _fitting(name: str, value: int, bits: int) -> int:
+    """`value` as `bits` unsigned bits; it may be written signed (-1) or unsigned (0xFF),
+    but a value outside both ranges is an error rather than silently cut."""
+    if not -(1 << (bits - 1)) <= value < 1 << bits:
+        shown = f"{value:#x}" if value >= 10 else str(value)
+        raise PentsimError(f"{name} cannot hold {shown}: it has {bits} bits",
+                           f"{name} takes {-(1 << (bits - 1))}..{(1 << bits) - 1} "
+                           f"(or 0x0..{(1 << bits) - 1:#x})")
+    return value & ((1 << bits) - 1)
+
+
 def set_register(st: CpuState, name: str, value: int) -> None:
-    """Set a register by name (eax…edi and their parts, mm0…mm7, eflags, fpu_cw)."""
+    """Set a register by name (eax…edi and their parts, mm0…mm7, eflags, fpu_cw) before a
+    call; a value that does not fit it is an error, never truncated. ESP is the call's to
+    set (it pushes the arguments and the return address)."""
     key = name.lower()
     if key == "eflags":
-        st.set_eflags(value)
+        st.set_eflags(_fitting(name, value, 32))
         return
     if key in ("fpu_cw", "cw"):
-        st.cw = value & 0xFFFF
+        st.cw = _fitting(name, value, 16)
         return
     reg = registers.lookup(key)
     if reg is None or reg.kind not in ("gpr", "mmx"):
         known = list(registers.GPR32) + [f"mm{i}" for i in range(8)] + ["eflags", "fpu_cw"]
         raise PentsimError(f"cannot set {name}", did_you_mean(name, known) or
                            "registers: eax…edi (and ax, al …), mm0…mm7, eflags, fpu_cw")
+    if reg.full == "esp":
+        raise PentsimError(f"cannot set {name}: the call sets ESP", "it starts at "
+                           f"{STACK_TOP - 4:#010x} (the return address), 4 lower per "
+                           "argument; pass arguments with --arg")
+    value = _fitting(name, value, 8 * reg.size)
     if reg.kind == "mmx":
-        st.mant[reg.number] = value & ((1 << 64) - 1)
+        st.mant[reg.number] = value
         st.sexp[reg.number] = 0xFFFF
         return
     full = registers.GPR32.index(reg.full)
@@ -204,10 +225,16 @@ class Machine:
         """Write bytes, or the bytes of a numpy array or scalar (np.uint32(5): 4 bytes)."""
         raw = _raw(data)
         address = self.address(where)
-        try:
-            self.memory.write_bytes(address, raw)
-        except MemoryFault:
-            raise PentsimError(f"{len(raw)} bytes at {where} do not fit in its region") from None
+        region = next((r for r in self.memory.regions if r.base <= address < r.end), None)
+        if region is None:
+            raise PentsimError(f"{where} ({address:#010x}) is outside every memory region")
+        if not region.writable:
+            raise PentsimError(f"{where} is code, not data: pentsim does not modify code",
+                               "write the inputs of a routine to its data symbols or buffers")
+        if address + len(raw) > region.end:
+            raise PentsimError(f"{len(raw)} bytes at {where} do not fit in its region "
+                               f"({region.name} has {region.end - address} from there)")
+        self.memory.write_bytes(address, raw)
 
     def read(self, where: str | int, size: int | None = None, dtype=None):
         """Bytes at a symbol (its whole definition by default), or a numpy view of them."""
@@ -249,6 +276,7 @@ class Machine:
 
     # ---- registers ----------------------------------------------------------------------
     def set_register(self, name: str, value: int) -> None:
+        """Set a register before a call (see `set_register`)."""
         set_register(self.state, name, value)
 
     # ---- calls --------------------------------------------------------------------------
@@ -290,9 +318,10 @@ class Machine:
         for name, value in (regs or {}).items():
             self.set_register(name, value)
         esp = STACK_TOP
-        for a in reversed(list(args)):
+        values = [_fitting(f"argument {n}", a, 32) for n, a in enumerate(args, 1)]
+        for a in reversed(values):
             esp -= 4
-            self.memory.write(esp, 4, a & 0xFFFFFFFF)
+            self.memory.write(esp, 4, a)
         esp -= 4
         self.memory.write(esp, 4, RETURN_SENTINEL)
         st.gpr[4] = esp
@@ -361,16 +390,51 @@ class Machine:
     def _locate(self, e: ExecFault) -> ExecFault:
         """Say which instruction faulted, where it is, and what the address was near."""
         instrs = self.program.instructions
-        if 0 <= self._pc < len(instrs):
-            instr = instrs[self._pc]
+        at = self._pc if 0 <= self._pc < len(instrs) else None
+        if isinstance(e, RanPastEnd) and instrs:
+            at = len(instrs) - 1  # name the last instruction: the RET belongs after it
+            e.hint = e.hint or "a procedure ends with RET, which returns to its caller"
+        if at is not None:
+            instr = instrs[at]
             e.where = (f"{instr.loc}: {instr.text} (at {instr.address:#010x}, "
                        f"{self.program.nearest_symbol(instr.address)})")
-        if isinstance(e, MemoryFault):
+        if isinstance(e, MemoryFault) and self._overflows_stack(e):
+            e.message = self._stack_overflow()
+            e.hint = "a procedure that calls itself needs a case that returns without calling"
+        elif isinstance(e, MemoryFault):
             e.message += f" (nearest: {self.describe(e.address)})"
             if STACK_TOP <= e.address < STACK_TOP + 256 and not e.write:
                 e.hint = ("the entry reads its arguments above ESP: pass them with --arg "
                           "(cdecl, the first --arg is [esp+4])")
         return e
+
+    def _overflows_stack(self, e: MemoryFault) -> bool:
+        """A write just below the stack while ESP is at its bottom: the stack is full."""
+        bottom = STACK_TOP - STACK_SIZE
+        return e.write and bottom - STACK_SIZE <= e.address < bottom and \
+            self.state.gpr[4] < bottom + STACK_WINDOW
+
+    def _stack_overflow(self) -> str:
+        """How deep the calls went, and where the newest of them return to.
+
+        The return addresses are read back from the stack: every word from ESP up that is
+        the address just after a CALL (what a CALL pushes) counts as one nested call."""
+        after_call = {i.next_address: i for i in self.program.instructions
+                      if _kind(i) == "call"}
+        esp = max(self.state.gpr[4], STACK_TOP - STACK_SIZE)
+        words = self.memory.read_bytes(esp, STACK_TOP - esp)
+        returns = [a for k in range(0, len(words) - 3, 4)
+                   if (a := int.from_bytes(words[k:k + 4], "little")) in after_call]
+        text = f"the stack overflowed ({STACK_SIZE // 1024} KiB) after {len(returns)} " \
+               "nested call(s)"
+        runs = [(a, len(list(group))) for a, group in groupby(returns)]
+        if runs:
+            shown = [f"{self.program.nearest_symbol(a)} (after the CALL at "
+                     f"{after_call[a].loc.path.rsplit('/', 1)[-1]}:{after_call[a].loc.line})"
+                     + (f" x{n}" if n > 1 else "") for a, n in runs[:STACK_RETURNS_SHOWN]]
+            more = ", …" if len(runs) > STACK_RETURNS_SHOWN else ""
+            text += "; return addresses, newest first: " + ", ".join(shown) + more
+        return text
 
 
 __all__ = ["CallResult", "Machine", "MemAccess", "Trace", "TraceRecord"]

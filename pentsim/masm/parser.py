@@ -12,14 +12,16 @@ from dataclasses import replace
 from functools import cache
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Transformer_NonRecursive, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken, VisitError
 
 from pentsim.masm import ast
 from pentsim.masm.errors import MasmError, SourceLoc
+from pentsim.masm.source import cut_after_end, read_listing
 
 _REGION_BEGIN = re.compile(r";\s*PMMX-BEGIN\b\s*(\S*)", re.IGNORECASE)
 _REGION_END = re.compile(r";\s*PMMX-END\b", re.IGNORECASE)
+MAX_DUP_NESTING = 64  # DUP inside DUP: laying out deeper nests would recurse past Python's limit
 
 # What a user should read instead of Lark's terminal names.
 _EXPECTED_NAMES = {
@@ -36,12 +38,19 @@ _EXPECTED_NAMES = {
 def _lark() -> Lark:
     return Lark.open(
         "grammar.lark", rel_to=__file__, parser="lalr", lexer="contextual",
-        propagate_positions=True, maybe_placeholders=True, cache=False,
+        maybe_placeholders=True, cache=False,  # positions come from the tokens
     )
 
 
-def parse_text(text: str, path: str = "<string>") -> list[ast.Statement]:
-    """Parse one listing (without following INCLUDEs) into statements in source order."""
+def parse_text(text: str, path: str = "<string>",
+               warnings: list[str] | None = None) -> list[ast.Statement]:
+    """Parse one listing (without following INCLUDEs) into statements in source order.
+
+    Text after the END line is not parsed: MASM ignores it, and a warning (appended to
+    `warnings`) says where it starts."""
+    text, after_end = cut_after_end(text)
+    if after_end is not None and warnings is not None:
+        warnings.append(f"{path}:{after_end}:1: text after END is ignored (as MASM ignores it)")
     lines = text.splitlines()
     if not text.endswith("\n"):
         text += "\n"
@@ -56,13 +65,9 @@ def parse_text(text: str, path: str = "<string>") -> list[ast.Statement]:
         raise _syntax_error(e, path, lines) from None
 
 
-def parse_file(path: str | Path) -> list[ast.Statement]:
-    """Parse the file at `path`; an unreadable file is a MasmError too."""
-    try:
-        text = Path(path).read_text(encoding="latin-1")
-    except OSError as e:
-        raise MasmError(f"cannot read {path}: {e.strerror}") from None
-    return parse_text(text, str(path))
+def parse_file(path: str | Path, warnings: list[str] | None = None) -> list[ast.Statement]:
+    """Parse the file at `path`; a file that is not a listing is a MasmError too."""
+    return parse_text(read_listing(path), str(path), warnings)
 
 
 def _expected(names: set[str]) -> str:
@@ -90,13 +95,14 @@ def _syntax_error(e: Exception, path: str, lines: list[str]) -> MasmError:
 
 
 @v_args(inline=True)
-class _Builder(Transformer):
+class _Builder(Transformer_NonRecursive):
     """Tokens and subtrees to `masm.ast` nodes. Each method mirrors one grammar rule."""
 
     def __init__(self, path: str, lines: list[str]):
         super().__init__()
         self.path = path
         self.lines = lines
+        self._dup_depth: dict[int, int] = {}  # id(Dup) -> how deep DUPs nest inside it
 
     def _loc(self, token: Token) -> SourceLoc:
         line = token.line or 1
@@ -198,8 +204,13 @@ class _Builder(Transformer):
     def data_items(self, *items):
         return list(items)
 
-    def dup(self, count, _dup, items):
-        return ast.Dup(count, tuple(items))
+    def dup(self, count, dup: Token, items):
+        depth = 1 + max((self._dup_depth.get(id(i), 0) for i in items), default=0)
+        if depth > MAX_DUP_NESTING:
+            raise MasmError(f"DUP is nested more than {MAX_DUP_NESTING} deep", self._loc(dup))
+        node = ast.Dup(count, tuple(items))
+        self._dup_depth[id(node)] = depth
+        return node
 
     # ---- directives -----------------------------------------------------------------
     def proc(self, name: Token, _kw, *attrs):

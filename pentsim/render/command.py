@@ -54,8 +54,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help=f"octaves of noise, 1..{MAX_OCTAVES} (default 3; noise is always 1)")
     p.add_argument("--format", default="565", choices=("565", "555"),
                    help="16-bit pixel format (default 565)")
-    p.add_argument("--variant", default="sqrt", choices=registry.variant_names(),
-                   help="wood radius: |u - v| (SIMD_Wood_Linear) or sqrtTable (default)")
+    p.add_argument("--variant", choices=registry.variant_names(),
+                   help="for a texture drawn more than one way: wood's radius |u - v| "
+                        "(linear, SIMD_Wood_Linear) or sqrtTable (sqrt, the default)")
     p.add_argument("--perspective", default="none", choices=("none", "quadratic"),
                    help="none: a flat, affine view; quadratic: a receding plane drawn "
                         "with the ddu/ddv passes (the ideal divides exactly)")
@@ -69,7 +70,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    choices=tuple(registry.KERNEL_SETS),
                    help="the asm kernels: tuned (default, asm/kernels/) or first (as first "
                         "written, asm/kernels/first/); the same pixels, other clocks")
-    p.add_argument("--out", metavar="FILE.png", help="the image (default TEXTURE.png)")
+    p.add_argument("--out", metavar="FILE.png", help="the image; its extension chooses the "
+                   "format (default TEXTURE.png)")
     p.add_argument("--reference", default="both", choices=("exact", "ideal", "both"),
                    help="compare with the exact twin, the float ideal, or both (default)")
     p.add_argument("--diff", metavar="FILE.png",
@@ -86,11 +88,17 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def scene_from_args(args: argparse.Namespace) -> Scene:
     """The Scene the options describe; a bad option is a PentsimError."""
-    texture = registry.texture(args.texture).name
+    kind = registry.texture(args.texture)
+    texture = kind.name
+    if args.variant is not None and args.variant not in kind.variant_names:
+        raise PentsimError(f"--variant {args.variant} does not apply to {texture}",
+                           f"{texture}'s variants: {', '.join(kind.variant_names)}"
+                           if kind.variant_names else f"{texture} is drawn one way only")
+    chosen = {"variant": args.variant} if args.variant is not None else {}
     width, height = parse_size(args.size)
     return Scene(texture=texture, width=width, height=height, octaves=parse_octaves(args.octaves),
-                 fmt=args.format, variant=args.variant,
-                 perspective=args.perspective == "quadratic", zbuffer=args.zbuffer)
+                 fmt=args.format, perspective=args.perspective == "quadratic",
+                 zbuffer=args.zbuffer, **chosen)
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -193,15 +201,18 @@ def _ideal(scene: Scene, effect: int | None) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     scene = scene_from_args(args)
+    out = args.out or f"{scene.texture}.png"
+    for path in (out, args.diff):
+        if path:
+            image.check_writable(path)  # now, not after a render of many seconds
     kernels = getattr(args, "kernels", registry.DEFAULT_KERNELS)
     timed = accuracy.report_machine(args, scene, load_kernels(kernels))  # None: no report
     effect = None if args.lighting == "none" else int(args.lighting)
     label = f"pentsim render {scene.texture} {scene.width}x{scene.height}"
-    out = args.out or f"{scene.texture}.png"
     done = render(scene, effect, args.reference, Progress(label),
                   accuracy.drawing_machine(timed),
                   getattr(args, "engine", "batched"), kernels)
-    image.write_png(out, image.to_rgb888(done.pixels, scene.fmt))
+    image.write_image(out, image.to_rgb888(done.pixels, scene.fmt))
     n = scene.width * scene.height
     print(f"{out}: {_describe(scene, effect)}")
     print(f"asm ({kernels} kernels): {done.steps:,} instructions ({done.steps / n:.1f} per "
@@ -220,7 +231,7 @@ def run(args: argparse.Namespace) -> int:
         against = done.ideal if done.ideal is not None else done.exact
         if against is None:
             raise PentsimError("--diff needs a reference (--reference exact, ideal or both)")
-        image.write_png(args.diff, image.difference(done.pixels, against, scene.fmt))
+        image.write_image(args.diff, image.difference(done.pixels, against, scene.fmt))
     accuracy.report_render(timed)
     return status
 
