@@ -19,6 +19,7 @@ from pentsim.charts.methods import add_methods_parser
 from pentsim.exec.run import run
 from pentsim.expect import NoExpectations, check, expectation_path
 from pentsim.inputs import (
+    ENGINES,
     add_cpu_argument,
     add_input_arguments,
     at_least,
@@ -172,7 +173,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("file", metavar="FILE", help="MASM listing to run")
     add_input_arguments(r)
     r.add_argument("--json", action="store_true", help="print the final state as JSON")
-    r.add_argument("--engine", choices=("scalar", "batched"), default="scalar",
+    r.add_argument("--engine", choices=ENGINES, default="scalar",
                    help="scalar (default) or batched: the call as the one lane of a batch "
                         "(the engine `pentsim render` draws with); the same result")
     r.set_defaults(handler=_run)

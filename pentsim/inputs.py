@@ -41,6 +41,9 @@ def add_input_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"stop after N instructions (default {DEFAULT_MAX_STEPS:,})")
 
 
+ENGINES = ("batched", "scalar")  # the functional engines: pentsim/exec/batch.py, the interpreter
+
+
 def add_cpu_argument(p: argparse.ArgumentParser, what: str = "the CPU description to time "
                      "on") -> None:
     """`--cpu`, with the choices of the CPU registry (`pentsim.timing.cpu.CPUS`)."""

@@ -72,6 +72,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pentsim.inputs import ENGINES
 from pentsim.kernels import registry
 from pentsim.kernels.batched import BatchKernelMachine
 from pentsim.kernels.cycles import CallTimer, ClockBench
@@ -688,7 +689,7 @@ def add_methods_parser(charts: argparse._SubParsersAction) -> argparse.ArgumentP
                         f"{DEFAULT_SIZE[1]}; width 4..{MAX_SIZE})")
     p.add_argument("--format", default="565", choices=FORMATS,
                    help="16-bit pixel format (default 565)")
-    p.add_argument("--engine", default="batched", choices=("batched", "scalar"),
+    p.add_argument("--engine", default="batched", choices=ENGINES,
                    help="draw the images with every row a lane of one batch (default) or "
                         "row by row on the scalar interpreter: the same pixels; the clocks "
                         "are timed from the scalar engine's Trace either way")

@@ -22,6 +22,7 @@ from typing import TextIO
 
 import numpy as np
 
+from pentsim.inputs import ENGINES
 from pentsim.kernels import registry
 from pentsim.kernels.batched import BatchKernelMachine
 from pentsim.kernels.harness import KernelMachine, load_kernels
@@ -34,7 +35,6 @@ from pentsim.render.metrics import compare
 MAX_OCTAVES = 10
 EXIT_MISMATCH = 1
 PROGRESS_AFTER = 1.0  # seconds before the progress line appears
-ENGINES = ("batched", "scalar")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:

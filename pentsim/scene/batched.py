@@ -32,6 +32,7 @@ import numpy as np
 
 from pentsim.exec.batch import Batch
 from pentsim.exec.faults import ExecFault
+from pentsim.inputs import ENGINES
 from pentsim.masm import Program
 from pentsim.scene.geometry import SPAN, Frame, SceneSpec
 from pentsim.scene.software import SETUP, CallObserver, SoftwareThread, scene_data
@@ -234,9 +235,6 @@ class BatchedThread:
                 done += 1
                 if progress is not None:
                     progress(done, total)
-
-
-ENGINES = ("batched", "scalar")
 
 
 def software_thread(spec: SceneSpec, engine: str = "batched", program: Program | None = None,
