@@ -17,12 +17,13 @@ import iced_x86 as iced
 from iced_x86 import OpKind
 
 from pentsim.isa import mnemonics, registers
-from pentsim.masm.encode import candidates
+from pentsim.masm.encode import accepted
 from pentsim.masm.errors import MasmError, SourceLoc
 from pentsim.masm.operands import string_operands
 from pentsim.masm.program import Imm, Mem, Operand, Reg, Target
 
 # iced's names for what pentsim calls otherwise: PAUSE (F3 90) is a NOP on the P55C.
+MAX_LENGTH = 15  # bytes: the longest x86 instruction (the CPU faults on a longer one)
 _RENAMED = {"pause": "nop", "retnd": "ret"}
 _IMMEDIATES = {OpKind.IMMEDIATE8, OpKind.IMMEDIATE8_2ND, OpKind.IMMEDIATE16,
                OpKind.IMMEDIATE32, OpKind.IMMEDIATE8TO16, OpKind.IMMEDIATE8TO32}
@@ -99,7 +100,7 @@ def decode(code: bytes, address: int, loc: SourceLoc,
             instr.has_repne_prefix else None
         return Decoded(mnemonic, tuple(ops), instr.len, rep, False)
     ops = _operands(instr, label_at)
-    if not candidates(mnemonic, ops):
+    if not accepted(mnemonic, ops):
         raise MasmError(f"{where} decode into {instr}, a form pentsim does not run", loc)
     return Decoded(mnemonic, ops, instr.len, None, instr.has_lock_prefix)
 

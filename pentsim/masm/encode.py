@@ -127,6 +127,11 @@ def candidates(mnemonic: str, ops: tuple[Operand, ...]) -> list[Form]:
     return [f for f in forms(mnemonic) if _matches(f, ops)]
 
 
+def accepted(mnemonic: str, ops: tuple[Operand, ...]) -> bool:
+    """Some form of `mnemonic` accepts these operands (`candidates`, stopping at the first)."""
+    return any(_matches(f, ops) for f in forms(mnemonic))
+
+
 def _matches(form: Form, ops: tuple[Operand, ...]) -> bool:
     ops = _with_implicit_st0(form, ops)
     return len(form.kinds) == len(ops) and all(_accepts(k, o, form)

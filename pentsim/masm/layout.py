@@ -17,7 +17,7 @@ from pathlib import Path
 
 from pentsim.isa import mnemonics, registers
 from pentsim.masm import ast
-from pentsim.masm.decode import decode
+from pentsim.masm.decode import MAX_LENGTH, Decoded, decode
 from pentsim.masm.encode import encode
 from pentsim.masm.errors import MasmError, SourceLoc, did_you_mean
 from pentsim.masm.operands import (
@@ -42,6 +42,7 @@ from pentsim.masm.program import (
     Program,
     SegmentImage,
     Symbol,
+    Target,
 )
 from pentsim.masm.source import examine, shown_name
 
@@ -490,6 +491,10 @@ class _Layout:
         out: list[Instr] = []
         labels = {item.address: self.label_names[key] for key, item in self.labels.items()
                   if item.segment is seg}
+        # the instruction that a window of bytes begins with, where no operand depends on
+        # the address (a branch target does): data in code repeats (a DUP of zeros is
+        # thousands of ADD [EAX], AL), and each window is decoded once
+        decoded: dict[bytes, Decoded] = {}
         pos = seg.base
         for item in seg.items:
             st = item.statement
@@ -514,7 +519,12 @@ class _Layout:
                 continue
             at = max(pos, item.address)
             while at < end:
-                d = decode(bytes(image.data[at - image.base:]), at, st.loc, labels)
+                window = bytes(image.data[at - image.base:at - image.base + MAX_LENGTH])
+                d = decoded.get(window)
+                if d is None:
+                    d = decode(window, at, st.loc, labels)
+                    if not any(isinstance(op, Target) for op in d.operands):
+                        decoded[window] = d
                 after = at + d.length
                 inside = [name for address, name in labels.items() if at < address < after]
                 if inside:

@@ -99,3 +99,18 @@ def test_round_trip_writes_decoded_instructions_as_their_bytes():
 def test_bytes_that_cannot_run_are_errors(code, message):
     with pytest.raises(MasmError, match=message):
         _program(code)
+
+
+def test_repeated_bytes_decode_alike_and_branches_keep_their_own_targets():
+    """Each window of bytes is decoded once (a DUP in code is thousands of the same
+    instruction); a branch's target depends on its address, so each JMP SHORT +0 (EB 00)
+    still goes to the byte after itself. Keystone gives the expected encodings."""
+    p = _program("    DB 16 DUP (0EBh, 00h)\n    DB 12 DUP (1, 0C3h)")
+    jumps, adds = p.instructions[:16], p.instructions[16:28]
+    for j in jumps:
+        assert j.mnemonic == "jmp" and j.encoding == b"\xeb\x00"
+        assert j.operands[0].address == j.address + 2
+    for a in adds:  # ADD EBX, EAX, twelve times
+        assert a.encoding == bytes(_ks().asm("add ebx, eax", a.address)[0])
+        assert (a.mnemonic, str(a.operands[0]), str(a.operands[1])) == ("add", "ebx", "eax")
+    assert_agrees_with_unicorn(p, "f", {"eax": 5, "ebx": 7}, {}, [], "repeated bytes")
