@@ -108,6 +108,14 @@ def workload_from_args(args: argparse.Namespace) -> Workload:
     return Workload(args.entry, tuple(call_args), regs, memory, max_steps=args.max_steps)
 
 
+def whole_number(text: str, option: str, low: int, high: int) -> int:
+    """A decimal option value in low..high (render and scene sizes, counts, seeds); anything
+    else is a PentsimError naming the option and the range."""
+    if not text.strip().isdigit() or not low <= int(text) <= high:
+        raise PentsimError(f"{option} {text!r}: a whole number {low}..{high}")
+    return int(text)
+
+
 def at_least(low: int, default: int | None = None) -> Callable[[str], int]:
     """An argparse `type` for a whole number `low` or more."""
     def parse(text: str) -> int:

@@ -25,9 +25,9 @@ import time
 from pathlib import Path
 
 from pentsim.cli import main
+from pentsim.inputs import ENGINES
 from pentsim.kernels import registry
 from pentsim.scene import geometry
-from pentsim.scene.batched import ENGINES
 
 WARM_UP = ("--frames", "1", "--size", "48x36", "--object-size", "26")
 ENGINE_LINE = re.compile(r" in [0-9.]+ s on the \w+ engine")

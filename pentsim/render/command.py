@@ -22,7 +22,7 @@ from typing import TextIO
 
 import numpy as np
 
-from pentsim.inputs import ENGINES
+from pentsim.inputs import ENGINES, whole_number
 from pentsim.kernels import registry
 from pentsim.kernels.batched import BatchKernelMachine
 from pentsim.kernels.harness import KernelMachine, load_kernels
@@ -112,9 +112,7 @@ def parse_size(text: str) -> tuple[int, int]:
 
 
 def parse_octaves(text: str) -> int:
-    if not text.strip().isdigit() or not 1 <= int(text) <= MAX_OCTAVES:
-        raise PentsimError(f"--octaves {text!r}: a whole number 1..{MAX_OCTAVES}")
-    return int(text)
+    return whole_number(text, "--octaves", 1, MAX_OCTAVES)
 
 
 class Progress:

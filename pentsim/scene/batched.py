@@ -248,4 +248,4 @@ def software_thread(spec: SceneSpec, engine: str = "batched", program: Program |
     return cls(spec, program, trace)
 
 
-__all__ = ["BLOCK", "ENGINES", "BatchedThread", "software_thread"]
+__all__ = ["BLOCK", "BatchedThread", "software_thread"]

@@ -47,6 +47,7 @@ from pathlib import Path
 import numpy as np
 
 from pentsim.charts import pyplot
+from pentsim.inputs import whole_number
 from pentsim.kernels import registry
 from pentsim.masm.errors import PentsimError
 from pentsim.render.command import MAX_OCTAVES, parse_size
@@ -402,7 +403,7 @@ def _command(args: argparse.Namespace) -> int:
 
     png, csv_path, chart = chart_scene(Path(args.out), parse_size(args.size),
                                        _textures(args.textures), _octaves(args.octaves),
-                                       poses=_whole(args.poses, "--poses", 1, 360),
+                                       poses=whole_number(args.poses, "--poses", 1, 360),
                                        progress=progress, kernels=args.kernels,
                                        compare=_compare(args.compare))
     print(answers_text(chart))
@@ -446,12 +447,6 @@ def _compare(text: str) -> tuple[tuple[str, int], ...]:
                                "octaves), e.g. marble:3")
         out.append((texture, int(octaves)))
     return tuple(out)
-
-
-def _whole(text: str, option: str, low: int, high: int) -> int:
-    if not text.strip().isdigit() or not low <= int(text) <= high:
-        raise PentsimError(f"{option} {text!r}: a whole number {low}..{high}")
-    return int(text)
 
 
 def add_scene_chart_parser(charts: argparse._SubParsersAction) -> argparse.ArgumentParser:

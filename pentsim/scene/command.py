@@ -21,13 +21,14 @@ from typing import TextIO
 
 import numpy as np
 
+from pentsim.inputs import ENGINES, whole_number
 from pentsim.kernels import registry
 from pentsim.masm.errors import PentsimError, did_you_mean
 from pentsim.render.command import parse_octaves, parse_size
 from pentsim.render.image import to_rgb888
 from pentsim.render.sampling import AUTO_CHECK_PIXELS, parse_sample
 from pentsim.scene import animation, geometry, hardware, twin
-from pentsim.scene.batched import ENGINES, software_thread
+from pentsim.scene.batched import software_thread
 from pentsim.scene.budget import (
     ARTICLE_MHZ,
     ROUTINES,
@@ -114,12 +115,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def _whole(text: str, option: str, low: int, high: int) -> int:
-    if not text.strip().isdigit() or not low <= int(text) <= high:
-        raise PentsimError(f"{option} {text!r}: a whole number {low}..{high}")
-    return int(text)
-
-
 def spec_from_args(args: argparse.Namespace) -> geometry.SceneSpec:
     """The SceneSpec the options describe; a bad option is a PentsimError."""
     texture = args.texture.lower()
@@ -132,11 +127,11 @@ def spec_from_args(args: argparse.Namespace) -> geometry.SceneSpec:
         raise PentsimError(f"--size {args.size}: at least 4 pixels wide")
     try:
         return geometry.SceneSpec(
-            width=width, height=height, frames=_whole(args.frames, "--frames", 1, MAX_FRAMES),
-            object_size=_whole(args.object_size, "--object-size", 1, geometry.MAX_SIZE),
+            width=width, height=height, frames=whole_number(args.frames, "--frames", 1, MAX_FRAMES),
+            object_size=whole_number(args.object_size, "--object-size", 1, geometry.MAX_SIZE),
             texture=texture, variant=args.variant, octaves=parse_octaves(args.octaves),
             lighting=0 if args.lighting == "none" else int(args.lighting),
-            seed=_whole(args.seed, "--seed", 0, 2**32 - 1))
+            seed=whole_number(args.seed, "--seed", 0, 2**32 - 1))
     except ValueError as e:
         raise PentsimError(str(e)) from None
 

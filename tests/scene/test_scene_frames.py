@@ -9,8 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pentsim.inputs import ENGINES
 from pentsim.scene import geometry, hardware, twin
-from pentsim.scene.batched import ENGINES, software_thread
+from pentsim.scene.batched import software_thread
 from pentsim.scene.software import load_scene
 
 from .scenes import ray_cast, small
