@@ -309,30 +309,38 @@ class MemoModel(P55CModel):
 
     def _play_data(self, steps: list, k: int, stop: int) -> tuple:
         """(access, lines missed, misaligned) of the block's accesses that missed or are
-        misaligned, the data cache updated as `_memory_waits` would."""
-        cache_rule, align_rule = self.on["cache.data"], self.on["misaligned"]
+        misaligned, the data cache updated as `_memory_waits` would. An access in one line
+        that its set holds is played here as `Cache._touch` plays it (most often the set's
+        most recent line: a hit that changes no order); any other goes through the cache."""
+        cache_rule = self.on["cache.data"]
+        misaligned = _MISALIGNED[self.on["misaligned"]]
         dcache = self.dcache
-        read, write, sets, nsets = dcache.read, dcache.write, dcache.lines, dcache.sets
+        sets, nsets = dcache.lines, dcache.sets
         data = []
-        position = 0
+        position, hits = -1, 0
         for _, these, _ in steps[k:stop]:
             if not these:
                 continue
             for address, size, is_write in these:
+                position += 1
                 missed = 0
                 if cache_rule:
                     line = address >> 5
                     ways = sets[line % nsets]
                     if ways and ways[-1] == line and (address + size - 1) >> 5 == line:
-                        dcache.hits += 1  # the most recent line of its set: what `Cache`
-                        #                   does for it, a hit that changes no order
+                        hits += 1
+                    elif line in ways and (address + size - 1) >> 5 == line:
+                        ways.remove(line)
+                        ways.append(line)
+                        hits += 1
                     else:
-                        missed = write(address, size) if is_write else read(address, size)
-                if align_rule and (_MISALIGNED.get(size) or _misaligned_by(size))[address & 7]:
+                        missed = dcache.write(address, size) if is_write else \
+                            dcache.read(address, size)
+                if misaligned[size][address & 7]:
                     data.append((position, missed, True))
                 elif missed:
                     data.append((position, missed, False))
-                position += 1
+        dcache.hits += hits
         return tuple(data)
 
     def _play_code(self, block: tuple) -> tuple[tuple[int, int], ...]:
@@ -451,14 +459,21 @@ class MemoModel(P55CModel):
         return end
 
 
-_MISALIGNED: dict[int, tuple[bool, ...]] = {}  # size -> misaligned, by address mod 8
+class _Misaligned(dict):
+    """Size -> whether an access of that many bytes is misaligned, by its address mod 8:
+    the model's rule (`_aligned`) looks at no more of the address (tests/timing/test_memo.py
+    checks). With `rule` False (the rule switched off) no access is."""
+
+    def __init__(self, rule: bool):
+        super().__init__()
+        self.rule = rule
+
+    def __missing__(self, size: int) -> tuple[bool, ...]:
+        table = self[size] = tuple(self.rule and not _aligned(a, size) for a in range(8))
+        return table
 
 
-def _misaligned_by(size: int) -> tuple[bool, ...]:
-    """Whether an access of `size` bytes is misaligned, by its address mod 8: the model's
-    rule (`_aligned`) looks at no more of the address (tests/timing/test_memo.py checks)."""
-    table = _MISALIGNED[size] = tuple(not _aligned(a, size) for a in range(8))
-    return table
+_MISALIGNED = {True: _Misaligned(True), False: _Misaligned(False)}  # by the rule's switch
 
 
 def _block_lengths(info: list) -> list[int]:
