@@ -1,0 +1,90 @@
+"""tools/bench_versions: the driver on this tree alone (what it records and times, against
+in-process runs), the CLI's errors, and the baseline worktree's clean-up. The two-revision
+run itself is `python3 -m tools.bench_versions` (minutes), not a test."""
+
+from __future__ import annotations
+
+import struct
+import subprocess
+import sys
+
+import pytest
+
+from pentsim.exec import Machine
+from pentsim.kernels.harness import KernelMachine, load_kernels
+from pentsim.masm import assemble
+from pentsim.timing import Options, make_model
+from tools import bench_versions
+from tools.bench_versions import ROOT, Side
+
+
+@pytest.fixture
+def side(request):
+    """The driver on this tree for the workloads the test names."""
+    driver = Side("current", ROOT, rows=1, wall=False, only=request.param)
+    yield driver
+    driver.close()
+
+
+@pytest.mark.parametrize("side", [["zbuf_scanline"]], indirect=True)
+def test_driver_records_and_times_the_scanline_as_an_in_process_run_does(side):
+    program = assemble(ROOT / "asm/article/zbuf_scanline.asm")
+    machine = Machine(program, trace=True)
+    machine.write("n_pixels", struct.pack("<I", 256))
+    machine.write("colors", bytes(range(256)) * 2)
+    trace = machine.call("zbuf_scanline").trace
+    clocks = make_model("full", program, Options(memo=False)).run(trace).clocks
+
+    header = side.header
+    assert header["pentsim"] == str(ROOT / "pentsim")  # its own tree's package
+    assert header["configs"] == ["full", "full memo"]
+    assert [(w["key"], w["instructions"]) for w in header["workloads"]] == \
+        [("zbuf_scanline", len(trace))]
+    assert len(trace) > 256  # a scanline of 256 pixels, several instructions each
+    for _ in range(2):  # a fresh model each round: the same clocks
+        result = side.time(0)
+        assert result["clocks"] == {"full": clocks, "full memo": clocks}
+        assert all(s > 0 for s in result["seconds"].values())
+
+
+@pytest.mark.parametrize("side", [["marble"]], indirect=True)
+def test_driver_runs_the_first_written_marble_pass_as_the_harness_does(side):
+    """Same arguments, tables and screen buffer as the harness's machine: the same steps."""
+    harness = KernelMachine("565", load_kernels("first"))
+    fixed = lambda texels: round(texels * (1 << 22)) & 0xFFFFFFFF  # noqa: E731 - 10.22
+    harness.call("marblePassMMX", (fixed(-1.5), fixed(0.6), fixed(1 / 80), fixed(1 / 320),
+                                   220, harness.screen, 3))
+    header = side.header
+    assert header["kernels"] == "asm/kernels/first/passes.asm"
+    assert [w["instructions"] for w in header["workloads"]] == [harness.steps]
+    assert harness.steps > 220 * 3  # three octaves per pixel
+
+
+def test_an_unknown_revision_is_a_clear_error():
+    done = subprocess.run([sys.executable, "-m", "tools.bench_versions", "--baseline",
+                           "no-such-revision"], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 2
+    assert "error: unknown revision 'no-such-revision'" in done.stderr
+    assert "Traceback" not in done.stderr and done.stdout == ""
+
+
+def test_git_missing_is_a_clear_error(monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("PATH", str(tmp_path))  # a directory without git
+    assert bench_versions.main(["--baseline", "HEAD"]) == 2
+    assert "error: git is not on PATH" in capsys.readouterr().err
+
+
+def _worktrees() -> str:
+    return bench_versions.git("worktree", "list", "--porcelain")
+
+
+def test_the_worktree_is_removed_when_the_run_fails():
+    commit = bench_versions.resolve("HEAD")
+    with pytest.raises(RuntimeError, match="the run failed"):
+        with bench_versions.worktree(commit) as tree:
+            assert (tree / "pentsim/timing").is_dir()
+            assert bench_versions.git("rev-parse", "HEAD", cwd=tree) == commit
+            assert str(tree) in _worktrees()
+            raise RuntimeError("the run failed")
+    assert not tree.exists() and not tree.parent.exists()
+    assert str(tree) not in _worktrees()
