@@ -12,21 +12,27 @@ listings (untimed): the article's Z-buffer scanline (256 pixels), section #2 ove
 groups, the MMX loop of tools/bench_exec over 20,000 iterations, and the texture passes
 (woodPassMMX sqrt and linear, marblePassMMX) over N consecutive scanlines of 220 pixels
 with 3 octaves, on the kernels as first written on both sides (today's default kernels are
-the tuned ones, which the baseline does not have). Then the rounds alternate, workload by
-workload, between the two processes (baseline, current; in the next round current,
-baseline; ...), so that the machine's load falls on both alike. A round times the Traces
-with a fresh full model (`make_model("full", ...)`): unmemoized on both sides
-(`Options(memo=False)` here; the baseline has no memo), and here also memoized (the
-default); a short workload's round repeats its run, a fresh model each time, until a
-quarter of a second has passed, and keeps the fastest. Times are the driver process's CPU
-time (`--wall`: the wall clock) with the garbage collector off, the fastest of R rounds.
+the tuned ones, which the baseline does not have). Then come the rounds, workload by
+workload: a round is one run on each side, back to back, and the side that goes first
+alternates (baseline, current; current, baseline; ...), so that the two runs of a round see
+the same load on the machine. A run times the Traces with a fresh full model
+(`make_model("full", ...)`): unmemoized on both sides (`Options(memo=False)` here; the
+baseline has no memo), and here also memoized (the default). A workload gets R rounds, or
+more when it is short: as many as give each side ROUND_SECONDS of runs. Times are the
+driver process's CPU time (`--wall`: the wall clock) with the garbage collector off; the
+rates printed are the fastest run's.
 
 The verdict: the current unmemoized full model is no slower than the baseline's when on
-every workload its instructions per second are at least THRESHOLD (0.95) of the
-baseline's. The 5 % is the allowance for noise; beside it the run prints how much slower
-than the fastest round the second-fastest and the slowest were, so a reader sees whether
-the allowance is honest (the verdict says so when the fastest rounds differ by more).
-Exit 0 when met, 1 when not, 2 on an error (unknown revision, no git).
+every workload the median, over the rounds, of the round's ratio (current over baseline
+instructions per second) is at least THRESHOLD (0.95): 5 % allowed for noise. The paired
+ratio, rather than the ratio of each side's fastest run: on a shared machine the load
+changes within seconds, and each side's fastest run may come from a quieter moment than
+the other's (3 rounds of 2,000 instructions gave fastest-run ratios from 0.70 to 1.26
+between runs of this tool, while their paired medians over 80 rounds stayed within 0.918
+to 0.927). The quartiles of the paired ratios are printed beside the median, and the
+workloads whose quartiles straddle the threshold are named, so that a reader sees whether
+the allowance is honest. Exit 0 when met, 1 when not, 2 on an error (unknown revision, no
+git).
 
     python -m tools.bench_versions [--baseline REV] [--repeat R] [--rows N] [--wall]
 """
@@ -46,7 +52,7 @@ from collections.abc import Iterator
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from statistics import median
+from statistics import median, quantiles
 
 from pentsim.masm.errors import PentsimError
 from tools.bench_exec import MMX_LOOP
@@ -55,6 +61,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DRIVER = Path(__file__).with_name("bench_versions_driver.py")
 BASELINE = "40d0a8e"  # main before issue 9 (its first commit, 230b8df, is the next one)
 THRESHOLD = 0.95
+ROUND_SECONDS = 2.0  # a short workload gets rounds until each side has run this long
+MAX_ROUNDS = 500
 
 
 def _run_git(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
@@ -121,6 +129,7 @@ class Side:
 
     def time(self, index: int) -> dict:
         """One round of workload `index` (among those it built): seconds and clocks."""
+        self.header  # noqa: B018 - the header line comes first
         self.process.stdin.write(f"{index}\n")
         self.process.stdin.flush()
         return self._read()
@@ -155,39 +164,55 @@ class Result:
     seconds: dict[str, list[float]] = field(default_factory=dict)
     clocks: dict[str, int] = field(default_factory=dict)
 
-    runs: dict[str, int] = field(default_factory=dict)
-
     def add(self, round_: dict) -> None:
         for label, s in round_["seconds"].items():
             self.seconds.setdefault(label, []).append(s)
-            self.runs[label] = self.runs.get(label, 0) + round_["runs"][label]
         self.clocks = round_["clocks"]
 
     def rate(self, label: str) -> float:
+        """Instructions per second of the fastest round."""
         return self.instructions / min(self.seconds[label])
 
-    def spread(self, label: str) -> float:
-        """The slowest round over the fastest, less one."""
-        return max(self.seconds[label]) / min(self.seconds[label]) - 1
 
-    def margin(self, label: str) -> float:
-        """The second-fastest round over the fastest, less one: how settled the best is."""
-        fastest, second = sorted(self.seconds[label])[:2]
-        return second / fastest - 1
+@dataclass
+class Comparison:
+    """One workload on both sides; round i of one side ran right beside round i of the
+    other, so their ratio saw the same load."""
+
+    name: str
+    base: Result
+    cur: Result
+
+    @property
+    def paired(self) -> list[float]:
+        """Current over baseline instructions/s, round by round (the full models)."""
+        return [b / c for b, c in zip(self.base.seconds["full"], self.cur.seconds["full"],
+                                      strict=True)]
+
+    def quartiles(self) -> tuple[float, float, float]:
+        ratios = self.paired
+        if len(ratios) == 1:
+            return ratios[0], ratios[0], ratios[0]
+        low, mid, high = quantiles(ratios, n=4, method="inclusive")
+        return low, mid, high
 
 
 def run_rounds(sides: list[Side], repeat: int) -> dict[str, list[Result]]:
-    """Every workload both sides built, timed `repeat` times on each side: workload by
-    workload, the sides alternate, and which one goes first alternates by round (baseline,
-    current; current, baseline; ...), so that neither always runs right after the other."""
+    """Every workload both sides built, in rounds of one run per side back to back, the
+    side that goes first alternating (baseline, current; current, baseline; ...): `repeat`
+    rounds, or as many as give each side ROUND_SECONDS of a short workload."""
     built = [{d["key"]: d for d in s.header["workloads"] if "error" not in d} for s in sides]
     keys = [k for k in built[0] if k in built[1]]
     results = {k: [Result(b[k]["instructions"]) for b in built] for k in keys}
-    for round_ in range(repeat):
-        order = (0, 1) if round_ % 2 == 0 else (1, 0)
-        for key in keys:
-            for i in order:
+    for key in keys:
+        rounds, done = repeat, 0
+        while done < rounds:
+            for i in ((0, 1) if done % 2 == 0 else (1, 0)):
                 results[key][i].add(sides[i].time(list(built[i]).index(key)))
+            if done == 0:
+                first = results[key][0].seconds["full"][0]
+                rounds = max(repeat, min(MAX_ROUNDS, math.ceil(ROUND_SECONDS / first)))
+            done += 1
     return results
 
 
@@ -195,16 +220,18 @@ def _rate_line(label: str, result: Result, config: str, against: float | None) -
     rate = result.rate(config)
     ratio = f"x{rate / against:.3f} of baseline" if against else ""
     return (f"  {label:<18} {rate:>11,.0f} instructions/s  {ratio:<18} "
-            f"{result.clocks[config]:>9,} clocks  ({result.runs[config]} runs)")
+            f"{result.clocks[config]:>9,} clocks")
 
 
-def _workload(name: str, base: Result, cur: Result) -> bool:
-    """Print one workload's rates, clocks and noise; False if the memo changed its clocks."""
+def _print(c: Comparison) -> bool:
+    """Print one workload's rates, clocks and paired ratios; False if the memo changed
+    its clocks."""
+    base, cur = c.base, c.cur
     counts = (f"{base.instructions:,} instructions on both sides"
               if base.instructions == cur.instructions else
               f"THE TRACES DIFFER: {base.instructions:,} instructions on the baseline, "
               f"{cur.instructions:,} on the current tree (each rate is its own count's)")
-    print(f"{name}: {counts}")
+    print(f"{c.name}: {counts}")
     print(_rate_line("baseline full", base, "full", None))
     print(_rate_line("current full", cur, "full", base.rate("full")))
     same = True
@@ -212,27 +239,10 @@ def _workload(name: str, base: Result, cur: Result) -> bool:
         same = cur.clocks["full memo"] == cur.clocks["full"]
         print(_rate_line("current full memo", cur, "full memo", base.rate("full")) +
               ("" if same else "   MEMO CLOCKS DIFFER FROM full"))
-    if len(base.seconds["full"]) > 1:
-        print("  full model's rounds beyond the fastest (second, slowest): " + ", ".join(
-            f"{label} +{r.margin('full'):.1%} +{r.spread('full'):.1%}"
-            for label, r in (("baseline", base), ("current", cur))))
-    print()
+    low, mid, high = c.quartiles()
+    print(f"  current / baseline over {len(c.paired)} paired rounds: median {mid:.3f}, "
+          f"quartiles {low:.3f} to {high:.3f}\n")
     return same
-
-
-def _noise(names: dict[str, str], results: dict[str, list[Result]]) -> float:
-    """Print how far the rounds spread; return the largest margin of a fastest round."""
-    margins, spreads = [], []
-    for key, pair in results.items():
-        for label, r in zip(("baseline", "current"), pair, strict=True):
-            margins.append((r.margin("full"), names[key], label))
-            spreads.append(r.spread("full"))
-    worst = max(margins)
-    print(f"noise, full model: the second-fastest round is median "
-          f"{median(m for m, _, _ in margins):.1%} and at most {worst[0]:.1%} ({worst[1]}, "
-          f"{worst[2]}) slower than the fastest; the slowest, median {median(spreads):.1%} "
-          f"and at most {max(spreads):.1%}")
-    return worst[0]
 
 
 def report(sides: list[Side], results: dict[str, list[Result]]) -> bool:
@@ -244,24 +254,23 @@ def report(sides: list[Side], results: dict[str, list[Result]]) -> bool:
             if "error" in d:
                 print(f"{d['key']}: the {side.label} tree cannot build it: {d['error']}\n")
                 ok &= side.label != "current"  # the baseline's gaps are its own
-    ratios = []
-    for key, (base, cur) in results.items():
-        ok &= _workload(names[key], base, cur)
-        ratios.append(cur.rate("full") / base.rate("full"))
-    noisy = ""
-    if ratios:
-        if len(next(iter(results.values()))[0].seconds["full"]) > 1:
-            if _noise(names, results) > 1 - THRESHOLD:
-                noisy = "; the fastest rounds are noisier than the allowance: rerun with " \
-                        "a larger --repeat"
-        print(f"current / baseline, unmemoized full model: {min(ratios):.3f} to "
-              f"{max(ratios):.3f}, geometric mean "
-              f"{math.exp(sum(map(math.log, ratios)) / len(ratios)):.3f}")
-        ok &= min(ratios) >= THRESHOLD
+    comparisons = [Comparison(names[key], *pair) for key, pair in results.items()]
+    for c in comparisons:
+        ok &= _print(c)
+    if comparisons:
+        spans = sorted((c.quartiles()[2] - c.quartiles()[0], c.name) for c in comparisons)
+        print(f"noise: the paired ratios' quartiles lie {median(s for s, _ in spans):.3f} "
+              f"apart (median over the workloads), at most {spans[-1][0]:.3f} "
+              f"({spans[-1][1]})")
+        medians = [c.quartiles()[1] for c in comparisons]
+        ok &= min(medians) >= THRESHOLD
+        near = [c.name for c in comparisons if c.quartiles()[0] < THRESHOLD <= c.quartiles()[2]]
+        if near:
+            print(f"within the noise of {THRESHOLD:g} (its quartiles straddle it): "
+                  f"{'; '.join(near)}")
     print(f"verdict: the current unmemoized full model is no slower than the baseline "
-          f"(on every workload, best of the rounds, at least {THRESHOLD:g}x the baseline's "
-          f"instructions/s: {1 - THRESHOLD:.0%} allowed for noise{noisy}) -> "
-          f"{'met' if ok else 'NOT MET'}")
+          f"(on every workload the median of the paired rounds' ratios >= {THRESHOLD:g}, "
+          f"{1 - THRESHOLD:.0%} allowed for noise) -> {'met' if ok else 'NOT MET'}")
     return ok
 
 
@@ -273,8 +282,9 @@ def _describe(commit: str, sides: list[Side], args: argparse.Namespace) -> None:
     print("texture passes on the kernels as first written: " + ", ".join(
         f"{s.label} {s.header['kernels']}" for s in sides))
     clock = "wall clock" if args.wall else "CPU time"
-    print(f"{clock} of each side's process, best of {args.repeat} interleaved rounds, "
-          f"garbage collector off while timing\n")
+    print(f"{clock} of each side's process, garbage collector off while timing; a round "
+          f"is one run per side, back to back;\nat least {args.repeat} rounds per workload, "
+          f"{ROUND_SECONDS:g} s of runs per side for a short one; rates of the fastest run\n")
 
 
 def _terminated(signum: int, _frame) -> None:
@@ -289,7 +299,8 @@ def main(argv: list[str] | None = None) -> int:
                         help=f"the commit to compare with (default {BASELINE}: main before "
                              "issue 9)")
     parser.add_argument("--repeat", type=int, default=3, metavar="R",
-                        help="rounds per side; the fastest counts (default 3)")
+                        help="rounds per workload at least (default 3); a short one "
+                             f"gets more, up to {ROUND_SECONDS:g} s of them per side")
     parser.add_argument("--rows", type=int, default=16, metavar="N",
                         help="scanlines per texture pass (default 16)")
     parser.add_argument("--wall", action="store_true",

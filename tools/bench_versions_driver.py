@@ -9,11 +9,11 @@ default (tuned) kernels.
 
 It records each workload's Traces (untimed), prints one JSON line naming them with their
 instruction counts, then reads workload indices from stdin, one per line: for each it times
-that workload once per configuration (a short one several times: `time_round`), a fresh
-model per run and the garbage collector off, and prints one JSON line of seconds and
-clocks. Stdout carries those lines alone (anything else printed goes to stderr). SPEC is a
-JSON object: `tree`, `rows` (scanlines per texture pass), `mmx_loop` (the loop's source),
-`wall` (perf_counter instead of process_time) and `only` (workload keys, or null for all).
+that workload once per configuration, a fresh model per run and the garbage collector off,
+and prints one JSON line of seconds and clocks. Stdout carries those lines alone (anything
+else printed goes to stderr). SPEC is a JSON object: `tree`, `rows` (scanlines per texture
+pass), `mmx_loop` (the loop's source), `wall` (perf_counter instead of process_time) and
+`only` (workload keys, or null for all).
 """
 
 from __future__ import annotations
@@ -36,7 +36,6 @@ from pentsim.timing import Options, make_model
 
 ROW_V_STEP = (1 << 22) // 40  # 10.22: the next scanline is 1/40 texel further in v
 SCANLINE = 220
-ROUND_SECONDS = 0.25  # a round of a short workload repeats its run until this much time
 # the passes' calling convention, the same in both trees: u0, v0, du, dv, count, row
 # pointer, octaves, then the variant's arguments (wood: 0 sqrt radius, 1 linear)
 PASSES = {"wood_sqrt": ("woodPassMMX sqrt", "woodPassMMX", (0,)),
@@ -125,17 +124,19 @@ def _run(traces: list, options: Options, clock: Callable[[], float]) -> tuple[fl
 
 
 def time_round(traces: list, configs: list, clock: Callable[[], float]) -> dict:
-    """One round of each configuration over `traces`: the fastest of its runs (a run of a
-    short workload is repeated, a fresh model each time, until ROUND_SECONDS have passed:
-    one 10 ms run is at the mercy of a single interruption), how many, and the clocks."""
-    seconds, runs, clocks = {}, {}, {}
+    """One run of each configuration over `traces`, a fresh model each: seconds, clocks."""
+    seconds, clocks = {}, {}
     for label, options in configs:
-        times = []
-        while not times or sum(times) < ROUND_SECONDS:
-            elapsed, clocks[label] = _run(traces, options, clock)
-            times.append(elapsed)
-        seconds[label], runs[label] = min(times), len(times)
-    return {"seconds": seconds, "runs": runs, "clocks": clocks}
+        model = make_model("full", traces[0].program, options)
+        gc.disable()
+        try:
+            start = clock()
+            timelines = [model.run(t) for t in traces]
+            seconds[label] = clock() - start
+        finally:
+            gc.enable()
+        clocks[label] = sum(t.clocks for t in timelines)
+    return {"seconds": seconds, "clocks": clocks}
 
 
 def serve(spec: dict, out) -> None:

@@ -88,3 +88,34 @@ def test_the_worktree_is_removed_when_the_run_fails():
             raise RuntimeError("the run failed")
     assert not tree.exists() and not tree.parent.exists()
     assert str(tree) not in _worktrees()
+
+
+class FakeSide:
+    """A driver that answers at once: `seconds` per workload key, every call logged."""
+
+    def __init__(self, label: str, seconds: dict[str, float], log: list):
+        self.label, self.seconds, self.log = label, seconds, log
+        self.header = {"workloads": [{"key": k, "name": k, "instructions": 1000}
+                                     for k in seconds]}
+
+    def time(self, index: int) -> dict:
+        key = list(self.seconds)[index]
+        self.log.append((self.label, key))
+        return {"key": key, "seconds": {"full": self.seconds[key]}, "clocks": {"full": 7}}
+
+
+def test_rounds_alternate_which_side_goes_first_and_short_workloads_get_more():
+    log = []
+    sides = [FakeSide("baseline", {"long": 3.0, "short": 0.5}, log),
+             FakeSide("current", {"long": 2.0, "short": 0.4}, log)]
+    results = bench_versions.run_rounds(sides, repeat=3)
+    rounds = 3  # the long workload: at least --repeat
+    assert log[:2 * rounds] == [("baseline", "long"), ("current", "long"),
+                                ("current", "long"), ("baseline", "long"),
+                                ("baseline", "long"), ("current", "long")]
+    short = round(bench_versions.ROUND_SECONDS / 0.5)  # until the baseline ran that long
+    assert len(log) == 2 * (rounds + short)
+    compared = bench_versions.Comparison("short", *results["short"])
+    assert compared.paired == [0.5 / 0.4] * short  # current over baseline instructions/s
+    assert compared.quartiles() == pytest.approx((1.25, 1.25, 1.25))
+    assert results["long"][1].rate("full") == 1000 / 2.0
