@@ -27,12 +27,13 @@ every workload the median, over the rounds, of the round's ratio (current over b
 instructions per second) is at least THRESHOLD (0.95): 5 % allowed for noise. The paired
 ratio, rather than the ratio of each side's fastest run: on a shared machine the load
 changes within seconds, and each side's fastest run may come from a quieter moment than
-the other's (3 rounds of 2,000 instructions gave fastest-run ratios from 0.70 to 1.26
-between runs of this tool, while their paired medians over 80 rounds stayed within 0.918
-to 0.927). The quartiles of the paired ratios are printed beside the median, and the
-workloads whose quartiles straddle the threshold are named, so that a reader sees whether
-the allowance is honest. Exit 0 when met, 1 when not, 2 on an error (unknown revision, no
-git).
+the other's (on a 2-core machine shared with other work, an earlier version of this tool
+that timed each side's runs in separate quarter-second batches gave the 2,000-instruction
+scanline fastest-run ratios from 0.70 to 1.26 from one run to the next; paired round by
+round, four runs of 80 rounds gave medians within 0.918 to 0.927). The quartiles of the
+paired ratios are printed beside the median, and the workloads whose quartiles straddle
+the threshold are named, so that a reader sees whether the allowance is honest. Exit 0
+when met, 1 when not, 2 on an error (unknown revision, no git).
 
     python -m tools.bench_versions [--baseline REV] [--repeat R] [--rows N] [--wall]
 """
