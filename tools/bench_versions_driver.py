@@ -110,19 +110,6 @@ def configurations() -> list[tuple[str, Options]]:
     return [("full", Options(memo=False)), ("full memo", Options())]
 
 
-def _run(traces: list, options: Options, clock: Callable[[], float]) -> tuple[float, int]:
-    """A fresh full model over `traces` in order: its seconds and total clocks."""
-    model = make_model("full", traces[0].program, options)
-    gc.disable()
-    try:
-        start = clock()
-        timelines = [model.run(t) for t in traces]
-        seconds = clock() - start
-    finally:
-        gc.enable()
-    return seconds, sum(t.clocks for t in timelines)
-
-
 def time_round(traces: list, configs: list, clock: Callable[[], float]) -> dict:
     """One run of each configuration over `traces`, a fresh model each: seconds, clocks."""
     seconds, clocks = {}, {}
