@@ -24,6 +24,10 @@ class Cache:
         """Touch the lines of a read; return how many missed (and are now filled)."""
         line = address >> 5
         if (address + size - 1) >> 5 == line:  # the usual case: one line
+            ways = self.lines[line % self.sets]
+            if ways and ways[-1] == line:  # (`_touch`'s first case, inline: the usual one)
+                self.hits += 1
+                return 0
             return 0 if self._touch(line, True) else 1
         return sum(0 if self._touch(n, True) else 1 for n in self.lines_of(address, size))
 
@@ -31,6 +35,10 @@ class Cache:
         """A write: hits update LRU; misses are returned and not allocated."""
         line = address >> 5
         if (address + size - 1) >> 5 == line:
+            ways = self.lines[line % self.sets]
+            if ways and ways[-1] == line:
+                self.hits += 1
+                return 0
             return 0 if self._touch(line, False) else 1
         return sum(0 if self._touch(n, False) else 1 for n in self.lines_of(address, size))
 

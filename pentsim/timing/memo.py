@@ -81,7 +81,7 @@ from dataclasses import dataclass
 from pentsim.exec.machine import Trace
 from pentsim.masm.program import Program
 from pentsim.timing.options import Options
-from pentsim.timing.p55c import _BRANCHES, P55CModel, _aligned, bank_conflict
+from pentsim.timing.p55c import _BRANCHES, MISALIGNED, P55CModel, bank_conflict
 from pentsim.timing.reasons import PLACE, AddressStandIn
 from pentsim.timing.timeline import Stall, Timeline
 
@@ -313,7 +313,7 @@ class MemoModel(P55CModel):
         that its set holds is played here as `Cache._touch` plays it (most often the set's
         most recent line: a hit that changes no order); any other goes through the cache."""
         cache_rule = self.on["cache.data"]
-        misaligned = _MISALIGNED[self.on["misaligned"]]
+        misaligned = MISALIGNED if self.on["misaligned"] else None
         dcache = self.dcache
         sets, nsets = dcache.lines, dcache.sets
         data = []
@@ -336,7 +336,7 @@ class MemoModel(P55CModel):
                     else:
                         missed = dcache.write(address, size) if is_write else \
                             dcache.read(address, size)
-                if misaligned[size][address & 7]:
+                if misaligned is not None and misaligned[size][address & 7]:
                     data.append((position, missed, True))
                 elif missed:
                     data.append((position, missed, False))
@@ -457,23 +457,6 @@ class MemoModel(P55CModel):
             raise AssertionError(f"memo: the model's issue of steps {k}-{stop - 1} did not "
                                  f"match the events played: {', '.join(left)}")
         return end
-
-
-class _Misaligned(dict):
-    """Size -> whether an access of that many bytes is misaligned, by its address mod 8:
-    the model's rule (`_aligned`) looks at no more of the address (tests/timing/test_memo.py
-    checks). With `rule` False (the rule switched off) no access is."""
-
-    def __init__(self, rule: bool):
-        super().__init__()
-        self.rule = rule
-
-    def __missing__(self, size: int) -> tuple[bool, ...]:
-        table = self[size] = tuple(self.rule and not _aligned(a, size) for a in range(8))
-        return table
-
-
-_MISALIGNED = {True: _Misaligned(True), False: _Misaligned(False)}  # by the rule's switch
 
 
 def _block_lengths(info: list) -> list[int]:

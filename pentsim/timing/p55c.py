@@ -52,6 +52,18 @@ def _aligned(address: int, size: int) -> bool:
     return address % (4 if size in (4, 6) else 8) == 0
 
 
+class _Misaligned(dict):
+    """Size -> whether an access of that many bytes is misaligned, by its address mod 8:
+    `_aligned` looks at no more of the address (tests/timing/test_memo.py checks)."""
+
+    def __missing__(self, size: int) -> tuple[bool, ...]:
+        table = self[size] = tuple(not _aligned(a, size) for a in range(8))
+        return table
+
+
+MISALIGNED = _Misaligned()
+
+
 def bank_conflict(u_accesses: tuple, v_accesses: tuple) -> bool:
     """The halves of a pair touch one cache bank (address bits 2-4) [A00 §10.2]."""
     return any((x[0] >> 2) & 7 == (y[0] >> 2) & 7 for x in u_accesses for y in v_accesses)
@@ -99,6 +111,10 @@ class P55CModel:
         self.first_time = cpu.first_time_pairing and self.opt.on("pair.first_time")
         self.seen: set[int] = set()  # static instructions executed before (first-time rule)
         self.on = {name: self.opt.on(name) for name in RULES}  # looked up per step
+        # the switches of the rules the run loop asks most often, as attributes
+        self.fifo_on, self.code_cache_on = self.on["decode.fifo"], self.on["cache.code"]
+        self.multiply_latency_on = self.on["mmx.multiply_latency"]
+        self.predict_on = self.on["branch.predict"]
         self.decode_costs = [self._decode_cost(s) for s in self.info]
         self.cost = [self._clocks(s) for s in self.info]  # clocks of each, issued alone
         self.rep_two_streams = {s.instr.index for s in self.info if s.tc.accesses == 2}
@@ -292,8 +308,8 @@ class P55CModel:
             s = info[steps[member][0]]
             if self.late or s.store_source is not None:
                 start = self._operand_waits(s, start, stalls[j])
-            if s.family != "int":
-                start = self._unit_waits(s, start, stalls[j])
+            if s.family != "int" and (s.family == "x87" or self.last_mode == "x87"):
+                start = self._unit_waits(s, start, stalls[j])  # (an MMX one after MMX: none)
             elif s.kind in ("multiply", "imul") and self.multiplier_free > start and \
                     on["x87.latency"]:
                 stalls[j].append(Stall("FPU busy", self.multiplier_free - start, "integer "
@@ -408,7 +424,7 @@ class P55CModel:
         for j, member in enumerate(members):
             for address, size, write in steps[member][1]:
                 extra = None
-                if aligned_rule and not _aligned(address, size):
+                if aligned_rule and MISALIGNED[size][address & 7]:
                     extra = Stall("misaligned", 3,
                                   reasons.misaligned(size, self.places.address(address)))
                     extras = extras or [[], []]
@@ -490,17 +506,16 @@ class P55CModel:
         instructions, which an instruction may leave in the clock it is decoded [A00 §12].
         """
         index = steps[member][0]
-        on = self.on
         cause = "decode"
         clock = self.dec_clock
         if self.redirect > clock:
             clock, self.dec_used = self.redirect, 0
         fifo = self.fifo
-        if on["decode.fifo"] and member >= fifo:
+        if self.fifo_on and member >= fifo:
             room = self.issued[member - fifo]
             if room > clock:
                 clock, self.dec_used = room, 0
-        if on["cache.code"]:  # (inline for speed: this runs for every instruction)
+        if self.code_cache_on:  # (inline for speed: this runs for every instruction)
             address, first, last, length = self.fetch[index]
             if last != self.fetched_line or first != last:
                 misses = self.icache.read(address, length)
@@ -646,7 +661,7 @@ class P55CModel:
             if s.writes:
                 line = self.writer_names[index]  # how a later stall names this writer
                 entry = (end, line)
-                if s.tc.unit == "multiplier" and self.on["mmx.multiply_latency"]:
+                if s.tc.unit == "multiplier" and self.multiply_latency_on:
                     slow = (start + s.tc.result_latency, line)
                     for reg in s.writes:
                         self.ready[reg] = entry
@@ -658,7 +673,7 @@ class P55CModel:
                             self.late.pop(reg, None)
                 prev = {**prev, **self.written[index]} if prev else self.written[index]
             if s.family == "int":
-                if s.kind in _BRANCHES and self.on["branch.predict"]:
+                if s.kind in _BRANCHES and self.predict_on:
                     clocks = self._branch(s, nxt, pipe="UV"[j])
                     if clocks:
                         penalty = clocks
