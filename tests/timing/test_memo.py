@@ -47,7 +47,7 @@ from pentsim.timing import MemoModel, Options, P55CModel, make_model, time_call
 from pentsim.timing.memo import MemoTimeline
 from pentsim.timing.operands import probes
 from pentsim.timing.options import RULES
-from pentsim.timing.p55c import _aligned
+from pentsim.timing.p55c import MISALIGNED, _aligned
 from tests.oracle.test_listings_unicorn import LISTINGS
 from tests.timing import HEAD, buffer_regs
 
@@ -280,10 +280,12 @@ def test_every_attribute_a_run_sets_is_in_the_pipeline_state_or_run_data():
 
 
 def test_misalignment_depends_on_the_address_mod_8_only():
-    """memo.py tabulates `_aligned` by address mod 8."""
+    """The model and memo.py look misalignment up in `MISALIGNED`, `_aligned` tabulated by
+    address mod 8: the table must say what `_aligned` says at every address."""
     for size in range(1, 17):
         for address in range(4096):
             assert _aligned(address, size) == _aligned(address % 8, size), (address, size)
+            assert MISALIGNED[size][address & 7] == (not _aligned(address, size))
 
 
 def test_a_replayed_stall_names_its_own_access():
