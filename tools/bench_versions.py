@@ -35,7 +35,15 @@ paired ratios are printed beside the median, and the workloads whose quartiles s
 the threshold are named, so that a reader sees whether the allowance is honest. Exit 0
 when met, 1 when not, 2 on an error (unknown revision, no git).
 
+`--instructions` replaces the times by a count that no load changes: valgrind's callgrind
+counts the machine instructions of each side's driver recording every workload and then
+running the unmemoized full model over it once, less those of the driver only recording
+it. A count is not a time (it sees no memory stall or branch misprediction), so it
+complements the paired times rather than replacing them; its verdict is that the current
+model executes no more instructions than the baseline's.
+
     python -m tools.bench_versions [--baseline REV] [--repeat R] [--rows N] [--wall]
+    python -m tools.bench_versions --instructions --rows 2
 """
 
 from __future__ import annotations
@@ -44,12 +52,14 @@ import argparse
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import subprocess
 import sys
 import tempfile
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -60,6 +70,7 @@ from tools.bench_exec import MMX_LOOP
 
 ROOT = Path(__file__).resolve().parents[1]
 DRIVER = Path(__file__).with_name("bench_versions_driver.py")
+VALGRIND = "valgrind"  # --instructions counts with its callgrind tool
 BASELINE = "40d0a8e"  # main before issue 9 (its first commit, 230b8df, is the next one)
 THRESHOLD = 0.95
 ROUND_SECONDS = 2.0  # a short workload gets rounds until each side has run this long
@@ -275,6 +286,47 @@ def report(sides: list[Side], results: dict[str, list[Result]]) -> bool:
     return ok
 
 
+def _instructions(tree: Path, rows: int, mode: str) -> tuple[int, int]:
+    """Machine instructions valgrind counts for the driver in `mode` ("record" or "run"),
+    and the Trace steps it recorded."""
+    spec = {"tree": str(tree), "rows": rows, "mmx_loop": MMX_LOOP, "wall": False,
+            "only": None, "count": mode}
+    env = {**os.environ, "PYTHONPATH": str(tree), "PYTHONHASHSEED": "0"}
+    done = subprocess.run([VALGRIND, "--tool=callgrind", "--callgrind-out-file=/dev/null",
+                           sys.executable, str(DRIVER), json.dumps(spec)],
+                          capture_output=True, text=True, env=env, cwd=tree)
+    collected = re.search(r"Collected\s*:\s*(\d+)", done.stderr)
+    if done.returncode or collected is None:
+        tail = "\n  ".join(done.stderr.strip().splitlines()[-8:])
+        raise PentsimError(f"valgrind on the {tree} driver failed (exit {done.returncode})",
+                           tail)
+    return int(collected.group(1)), json.loads(done.stdout)["steps"]
+
+
+def count_instructions(trees: dict[str, Path], rows: int) -> bool:
+    """Print the machine instructions each tree's unmemoized full model executes over every
+    workload once (valgrind's count of the driver recording and running them, less its
+    count of the driver only recording them) and whether the current tree's are no more.
+    A count does not depend on the machine's load, as the times do; it is not the time
+    (memory stalls and branch mispredictions count nothing), so it complements them."""
+    modes = {(label, mode): None for label in trees for mode in ("record", "run")}
+    with ThreadPoolExecutor(max_workers=2) as pool:  # one valgrind per core
+        futures = {key: pool.submit(_instructions, trees[key[0]], rows, key[1])
+                   for key in modes}
+        counts = {key: f.result() for key, f in futures.items()}
+    per = {}
+    for label in trees:
+        (recorded, steps), (total, _) = counts[label, "record"], counts[label, "run"]
+        per[label] = total - recorded
+        print(f"  {label:<9} {per[label]:>15,} instructions for {steps:,} steps timed "
+              f"({per[label] / steps:,.0f} per step)")
+    ratio = per["current"] / per["baseline"]
+    ok = per["current"] <= per["baseline"]
+    print(f"verdict: the current unmemoized full model executes no more machine instructions "
+          f"than the baseline's (x{ratio:.3f}) -> {'met' if ok else 'NOT MET'}")
+    return ok
+
+
 def _describe(commit: str, sides: list[Side], args: argparse.Namespace) -> None:
     dirty = git("status", "--porcelain")
     print(f"baseline {git('log', '-1', '--format=%h %ad %s', '--date=short', commit)[:100]}")
@@ -306,14 +358,26 @@ def main(argv: list[str] | None = None) -> int:
                         help="scanlines per texture pass (default 16)")
     parser.add_argument("--wall", action="store_true",
                         help="time with the wall clock instead of the processes' CPU time")
+    parser.add_argument("--instructions", action="store_true",
+                        help="count the machine instructions of each side's model runs "
+                             "under valgrind (callgrind) instead of timing them: a figure "
+                             "no load changes (minutes; use --rows 2)")
     args = parser.parse_args(argv)
     if args.repeat < 1 or args.rows < 1:
         parser.error("--repeat and --rows take a whole number from 1")
     signal.signal(signal.SIGTERM, _terminated)
     try:
         commit = resolve(args.baseline)
+        if args.instructions and shutil.which(VALGRIND) is None:
+            raise PentsimError("--instructions needs valgrind (apt-get install valgrind)")
         with ExitStack() as stack:
             tree = stack.enter_context(worktree(commit))
+            if args.instructions:
+                print(f"machine instructions (valgrind callgrind) of the unmemoized full "
+                      f"model over every workload once, {args.rows} row(s) per texture "
+                      f"pass:\nbaseline {commit[:7]}, current {ROOT}")
+                return 0 if count_instructions({"baseline": tree, "current": ROOT},
+                                               args.rows) else 1
             sides = [Side("baseline", tree, args.rows, args.wall),
                      Side("current", ROOT, args.rows, args.wall)]
             for side in sides:

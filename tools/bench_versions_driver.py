@@ -13,7 +13,8 @@ that workload once per configuration, a fresh model per run and the garbage coll
 and prints one JSON line of seconds and clocks. Stdout carries those lines alone (anything
 else printed goes to stderr). SPEC is a JSON object: `tree`, `rows` (scanlines per texture
 pass), `mmx_loop` (the loop's source), `wall` (perf_counter instead of process_time) and
-`only` (workload keys, or null for all).
+`only` (workload keys, or null for all); with `count` ("record" or "run") it only records,
+or records and runs each workload once, for `tools.bench_versions --instructions`.
 """
 
 from __future__ import annotations
@@ -126,6 +127,21 @@ def time_round(traces: list, configs: list, clock: Callable[[], float]) -> dict:
     return {"seconds": seconds, "clocks": clocks}
 
 
+def count(spec: dict) -> None:
+    """`spec["count"]` "record": record the workloads and stop; "run": then time each once
+    on the unmemoized full model. `tools.bench_versions --instructions` runs both under
+    valgrind: the difference is the instructions the model runs executed."""
+    recorded = [build()[1] for key, build in builders(spec).items()
+                if spec["only"] is None or key in spec["only"]]
+    if spec["count"] == "run":
+        options = configurations()[0][1]
+        for traces in recorded:
+            model = make_model("full", traces[0].program, options)
+            for trace in traces:
+                model.run(trace)
+    print(json.dumps({"steps": sum(len(t) for traces in recorded for t in traces)}))
+
+
 def serve(spec: dict, out) -> None:
     """Record, describe, then time one workload per line of stdin until it ends."""
     tree = Path(spec["tree"]).resolve()
@@ -156,9 +172,13 @@ def serve(spec: dict, out) -> None:
 
 
 def main() -> int:
+    spec = json.loads(sys.argv[1])
+    if spec.get("count"):
+        count(spec)
+        return 0
     out, sys.stdout = sys.stdout, sys.stderr
     try:
-        serve(json.loads(sys.argv[1]), out)
+        serve(spec, out)
     except KeyboardInterrupt:  # Ctrl-C reaches the whole process group; the parent reports it
         return 130
     return 0

@@ -4,6 +4,7 @@ run itself is `python3 -m tools.bench_versions` (minutes), not a test."""
 
 from __future__ import annotations
 
+import json
 import struct
 import subprocess
 import sys
@@ -119,3 +120,28 @@ def test_rounds_alternate_which_side_goes_first_and_short_workloads_get_more():
     assert compared.paired == [0.5 / 0.4] * short  # current over baseline instructions/s
     assert compared.quartiles() == pytest.approx((1.25, 1.25, 1.25))
     assert results["long"][1].rate("full") == 1000 / 2.0
+
+
+def test_driver_count_mode_records_and_runs_the_workloads_it_is_given():
+    """--instructions runs the driver under valgrind in these two modes: both record the
+    same steps, and "run" also times them (its output says how many steps were timed)."""
+    steps = {}
+    for mode in ("record", "run"):
+        spec = {"tree": str(ROOT), "rows": 1, "mmx_loop": "", "wall": False,
+                "only": ["zbuf_scanline"], "count": mode}
+        done = subprocess.run([sys.executable, str(bench_versions.DRIVER), json.dumps(spec)],
+                              capture_output=True, text=True, cwd=ROOT, check=True)
+        steps[mode] = json.loads(done.stdout)["steps"]
+    program = assemble(ROOT / "asm/article/zbuf_scanline.asm")
+    machine = Machine(program, trace=True)
+    machine.write("n_pixels", struct.pack("<I", 256))
+    machine.write("colors", bytes(range(256)) * 2)
+    n = len(machine.call("zbuf_scanline").trace)
+    assert steps == {"record": n, "run": n}
+
+
+def test_instructions_without_valgrind_is_a_clear_error(monkeypatch, capsys):
+    monkeypatch.setattr(bench_versions, "VALGRIND", "valgrind-that-is-not-installed")
+    assert bench_versions.main(["--instructions"]) == 2
+    err = capsys.readouterr().err
+    assert "needs valgrind" in err and "Traceback" not in err
