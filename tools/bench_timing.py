@@ -12,9 +12,10 @@ unmemoized one, row by row. The garbage collector is off while timing.
 Workloads: the article's Z-buffer scanline (256 pixels), section #2 over 64 groups, a long
 MMX loop, and the texture passes (woodPassMMX sqrt and linear, marblePassMMX) over 16
 consecutive scanlines of 220 pixels with 3 octaves. Times are the process's CPU time
-(`--wall`: the wall clock), the fastest of R rounds. Targets: the full model 300,000
-instructions per second; memoized, 1,500,000 on the texture passes and 5x the unmemoized
-model in the same run.
+(`--wall`: the wall clock), the fastest of R rounds, which go round robin over every
+workload and model so that each one's rounds spread over the whole run. Targets: the full
+model 300,000 instructions per second; memoized, 1,500,000 on the texture passes and 5x the
+unmemoized model in the same run.
 
     python -m tools.bench_timing [--repeat R] [--rows N]
 """
@@ -73,23 +74,48 @@ def workloads(rows: int):
         yield f"{w.name.split(' (')[0]} ({rows} rows of 220 px, 3 oct)", traces, True
 
 
-def _time(config: tuple, traces: list, repeat: int) -> tuple[float, list, object]:
-    """The fastest of `repeat` rounds of a fresh model timing `traces` in order."""
+def _time(config: tuple, traces: list) -> tuple[float, list, object]:
+    """One round: a fresh model timing `traces` in order (seconds, Timelines, model)."""
     label, model_name, options = config
-    best, timelines, model = float("inf"), [], None
-    for _ in range(repeat):
-        model = make_model(model_name, traces[0].program, options)
-        gc.disable()
-        try:
-            start = CLOCK()
-            timelines = [model.run(t) for t in traces]
-            if label == "+ rows":
-                for timeline in timelines:
-                    timeline.records  # noqa: B018 - builds the rows
-            best = min(best, CLOCK() - start)
-        finally:
-            gc.enable()
-    return best, timelines, model
+    model = make_model(model_name, traces[0].program, options)
+    gc.disable()
+    try:
+        start = CLOCK()
+        timelines = [model.run(t) for t in traces]
+        if label == "+ rows":
+            for timeline in timelines:
+                timeline.records  # noqa: B018 - builds the rows
+        seconds = CLOCK() - start
+    finally:
+        gc.enable()
+    return seconds, timelines, model
+
+
+def _rounds(loads: list, repeat: int) -> tuple[dict, dict]:
+    """The fastest of `repeat` rounds per (workload, model) and, from the first round,
+    what each model's Timelines say: (clocks, memo hit rate or None, whether its rows are
+    the unmemoized full model's). The rounds go round robin over every workload and model,
+    so that each one's rounds spread over the whole run: on a shared machine a busy few
+    seconds would otherwise slow every round of whatever was timing then."""
+    best: dict[tuple[int, str], float] = {}
+    facts: dict[tuple[int, str], tuple] = {}
+    for r in range(repeat):
+        for w, (_, traces, _) in enumerate(loads):
+            reference = None
+            for config in CONFIGS:
+                key = (w, config[0])
+                seconds, timelines, model = _time(config, traces)
+                best[key] = min(best.get(key, seconds), seconds)
+                if r:
+                    continue
+                rows = [(t.records, t.end) for t in timelines]
+                if config[0] == "full":
+                    reference = rows
+                memo = getattr(model, "stats", None)
+                facts[key] = (sum(t.clocks for t in timelines),
+                              memo.hit_rate if memo is not None else None,
+                              rows == reference)
+    return best, facts
 
 
 def main() -> int:
@@ -103,21 +129,18 @@ def main() -> int:
     if args.wall:
         CLOCK = time.perf_counter
     full_ok, memo_ok = True, True
-    for name, traces, texture in workloads(args.rows):
+    loads = list(workloads(args.rows))
+    best, facts = _rounds(loads, args.repeat)
+    for w, (name, traces, texture) in enumerate(loads):
         n = sum(len(t) for t in traces)
         print(f"{name}: {n:,} instructions")
-        rates, reference = {}, None
-        for config in CONFIGS:
-            seconds, timelines, model = _time(config, traces, args.repeat)
-            label = config[0]
-            rates[label] = rate = n / seconds
-            clocks = sum(t.clocks for t in timelines)
+        rates = {}
+        for label, _, _ in CONFIGS:
+            rates[label] = rate = n / best[w, label]
+            clocks, hit_rate, same = facts[w, label]
             extra = ""
-            if label == "full":
-                reference = [(t.records, t.end) for t in timelines]
-            elif label.startswith(("full memo", "+")):
-                same = [(t.records, t.end) for t in timelines] == reference
-                extra = f"   hit rate {model.stats.hit_rate:6.1%}" + \
+            if label.startswith(("full memo", "+")):
+                extra = f"   hit rate {hit_rate:6.1%}" + \
                     ("" if same else "   ROWS DIFFER FROM full")
                 memo_ok &= same
             speedup = f"  x{rate / rates['full']:.1f}" if "full" in rates and \
