@@ -308,8 +308,9 @@ class P55CModel:
             s = info[steps[member][0]]
             if self.late or s.store_source is not None:
                 start = self._operand_waits(s, start, stalls[j])
-            if s.family != "int" and (s.family == "x87" or self.last_mode == "x87"):
-                start = self._unit_waits(s, start, stalls[j])  # (an MMX one after MMX: none)
+            if s.family != "int":
+                if s.family == "x87" or self.last_mode == "x87":  # (MMX after MMX: none)
+                    start = self._unit_waits(s, start, stalls[j])
             elif s.kind in ("multiply", "imul") and self.multiplier_free > start and \
                     on["x87.latency"]:
                 stalls[j].append(Stall("FPU busy", self.multiplier_free - start, "integer "
