@@ -309,9 +309,9 @@ class MemoModel(P55CModel):
 
     def _play_data(self, steps: list, k: int, stop: int) -> tuple:
         """(access, lines missed, misaligned) of the block's accesses that missed or are
-        misaligned, the data cache updated as `_memory_waits` would. An access in one line
-        that its set holds is played here as `Cache._touch` plays it (most often the set's
-        most recent line: a hit that changes no order); any other goes through the cache."""
+        misaligned, the data cache updated as `_memory_waits` would. An access within the
+        most recent line of its set is counted here as the hit it is (one that changes no
+        order, as `Cache` plays it); any other goes through the cache."""
         cache_rule = self.on["cache.data"]
         misaligned = MISALIGNED if self.on["misaligned"] else None
         dcache = self.dcache
@@ -328,10 +328,6 @@ class MemoModel(P55CModel):
                     line = address >> 5
                     ways = sets[line % nsets]
                     if ways and ways[-1] == line and (address + size - 1) >> 5 == line:
-                        hits += 1
-                    elif line in ways and (address + size - 1) >> 5 == line:
-                        ways.remove(line)
-                        ways.append(line)
                         hits += 1
                     else:
                         missed = dcache.write(address, size) if is_write else \
