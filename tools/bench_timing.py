@@ -94,9 +94,10 @@ def _time(config: tuple, traces: list) -> tuple[float, list, object]:
 def _rounds(loads: list, repeat: int) -> tuple[dict, dict]:
     """The fastest of `repeat` rounds per (workload, model) and, from the first round,
     what each model's Timelines say: (clocks, memo hit rate or None, whether its rows are
-    the unmemoized full model's). The rounds go round robin over every workload and model,
-    so that each one's rounds spread over the whole run: on a shared machine a busy few
-    seconds would otherwise slow every round of whatever was timing then."""
+    the unmemoized full model's, None for the simpler models). The rounds go round robin
+    over every workload and model, so that each one's rounds spread over the whole run: on
+    a shared machine a busy few seconds would otherwise slow every round of whatever was
+    timing then."""
     best: dict[tuple[int, str], float] = {}
     facts: dict[tuple[int, str], tuple] = {}
     for r in range(repeat):
@@ -108,13 +109,14 @@ def _rounds(loads: list, repeat: int) -> tuple[dict, dict]:
                 best[key] = min(best.get(key, seconds), seconds)
                 if r:
                     continue
-                rows = [(t.records, t.end) for t in timelines]
-                if config[0] == "full":
-                    reference = rows
-                memo = getattr(model, "stats", None)
+                memo = getattr(model, "stats", None)  # the memoized models'
+                same = None
+                if config[1] == "full":  # the memoized rows against the unmemoized ones
+                    rows = [(t.records, t.end) for t in timelines]
+                    reference = reference or rows
+                    same = rows == reference
                 facts[key] = (sum(t.clocks for t in timelines),
-                              memo.hit_rate if memo is not None else None,
-                              rows == reference)
+                              memo.hit_rate if memo is not None else None, same)
     return best, facts
 
 
