@@ -35,12 +35,10 @@ CATEGORIES = {
 }
 # What is known about the lines the model does not match, by the first word of their name.
 KNOWN = {
-    "MOV r32, imm32": "T 1.0 where MOV r8,imm8 pairs (0.5); but MOV EAX,2 pairs in V by A00 "
-                      "§10.1 and IDB, so the T test's own code is suspected (rules page, "
-                      "finding 9)",
-    "ADD": "forms with a 16/32-bit immediate: their T tests run slower than their own L tests "
-           "on one register (ADD eax,imm32: L 1.0, T 1.67), so the cost is the test's code, "
-           "not a pairing rule (rules page, finding 9)",
+    "ADD": "a 16/32-bit immediate costing more than the pair.imm32 rule gives: ADD r32,imm32 "
+           "measures 2.33 with the encoding ADD r32,0x4000 measures 1.00 in, and ADD eax,imm32 "
+           "runs slower in its T test than in its L test on the same register, so the extra "
+           "is the test's code, not a rule (rules page, finding 9)",
     "PUSH": "PUSH imm32 + POP: the long-immediate effect of finding 9",
     "MOV r": "load + store of one location: r8 matches; r16/r32 cost a clock more than the "
              "rules give and their T tests more still, for a reason no source names (both "

@@ -31,6 +31,8 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "A00 §10.1, IDB §3.1.2"),
     Rule("pair.disp_imm", "an instruction with both displacement and immediate goes only in U "
          "(P54C: does not pair)", "A00 §10.1"),
+    Rule("pair.imm32", "P54C: two instructions that each carry a 32-bit immediate do not "
+         "pair", "P54C-M 18, 66-69; A00 §10.1 rule 2, §12"),
     Rule("pair.prefix", "prefixed instructions: P55C segment/REP/LOCK U only; P54C every prefix "
          "(and 0Fh except on near Jcc) U only", "A00 §10.1, VT prefix"),
     Rule("pair.first_time", "P54C: on first execution a pair forms only if the first "

@@ -127,6 +127,11 @@ def this_displacement_and_immediate(mnemonic: str, next_: str) -> str:
             f"the next instruction ({next_}) cannot pair with it")
 
 
+def two_imm32(mnemonic: str, next_: str) -> str:
+    return (f"two 32-bit immediates: this one ({mnemonic}) and the next instruction ({next_}) "
+            "each carry one, and on this CPU a pair carries at most one")
+
+
 def next_prefixed(next_: str, names: str) -> str:
     return (f"prefix: the next instruction ({next_}) has a {names} prefix, so it issues "
             "only in U")

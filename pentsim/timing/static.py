@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import iced_x86 as iced
+
 from pentsim.isa.mnemonics import FAMILY
 from pentsim.isa.table import spec
 from pentsim.masm.program import Imm, Instr, Mem, Program, Reg
@@ -60,6 +62,7 @@ class StaticInfo:
     prefix_kinds: frozenset[str]
     length: int
     disp_and_imm: bool
+    imm32: bool  # the encoding carries a 32-bit immediate (iced-x86's constant offsets)
     store_source: str | None  # the register a store-early instruction stores
     fp_push: int  # x87 stack effect before the result is written (pushes)
     fp_pop: int
@@ -91,6 +94,14 @@ def _disp_and_imm(instr: Instr) -> bool:
     has_disp = any(isinstance(o, Mem) and (o.disp != 0 or (o.base is None and o.index is None))
                    for o in instr.operands)
     return has_imm and has_disp
+
+
+def _imm32(instr: Instr) -> bool:
+    """The encoding carries a 4-byte immediate (`MOV EAX,2`, not `ADD EAX,2`'s imm8)."""
+    if not any(isinstance(o, Imm) for o in instr.operands):
+        return False
+    decoder = iced.Decoder(32, instr.encoding)
+    return decoder.get_constant_offsets(decoder.decode()).immediate_size == 4
 
 
 def _store_source(instr: Instr, tc: TimingClass) -> str | None:
@@ -160,7 +171,7 @@ def static_info(instr: Instr, options: Options) -> StaticInfo:
                            else {"esi", "edi"} if row.kind == "string" else ()),
         op66=op66, seg_prefixes=seg, other_prefixes=other, has_0f=has_0f,
         prefix_kinds=kinds,
-        length=instr.length, disp_and_imm=_disp_and_imm(instr),
+        length=instr.length, disp_and_imm=_disp_and_imm(instr), imm32=_imm32(instr),
         store_source=_store_source(instr, tc), fp_push=push, fp_pop=pop, fp_reads=fp_reads,
         fp_writes=fp_writes, last_byte=instr.address + instr.length - 1,
     )

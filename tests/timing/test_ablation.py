@@ -61,6 +61,11 @@ CASES = [
          saved=1, pairs=2),
     Case("pair.first_time", "mov ebx, eax\nmov ecx, eax", "inc ebx\nmov ecx, eax",
          saved=1, pairs=2, cpu="p54c"),
+    # P54C, first-time rule off: MOV 0, MOV 1, RET 2 (end 4); paired at 0, RET 1 (end 3).
+    # Control: an imm32 beside an imm8 pairs either way.
+    Case("pair.imm32", "mov ebx, 12345678h\nmov ecx, 12345678h",
+         "mov ebx, 12345678h\nadd ecx, 3", saved=1, pairs=2, cpu="p54c",
+         base=QUIET | {"pair.first_time"}),
     Case("mmx.units", "psllw mm0, 2\npunpcklbw mm1, mm2", "psllw mm0, 2\npaddb mm1, mm2",
          saved=1, pairs=2),
     Case("mmx.external", "movq mm0, [esi]\nadd esi, 8", "movq mm0, [esi]\npaddb mm1, mm2",

@@ -197,6 +197,29 @@ def test_pair_disp_imm__displacement_or_immediate_alone_pairs():
 
 
 # ---------------------------------------------------------------------------------------
+# pair.imm32 [docs/timing-rules.md#pair.imm32; P54C-M 18, 66-69; A00 §10.1 rule 2, §12]
+# ---------------------------------------------------------------------------------------
+
+def test_pair_imm32__two_32_bit_immediates_do_not_pair_on_p54c():
+    # P54C-M 18: MOV r32,imm32 copies measure 1.00 clock each, where MOV r8,imm8 pairs (16:
+    # 0.50). Warm, so the first-execution rule is out of the way.
+    r = run("    mov ebx, 12345678h\n    mov ecx, 12345678h", cpu="p54c", warm=True)
+    assert_alone(r, 0, "two 32-bit immediates")
+
+
+@pytest.mark.parametrize("u, v", [("mov ebx, eax", "mov eax, 2"),  # A00 §10.1 rule 2
+                                  ("cmp dword ptr [ebx], 0", "mov eax, 0"),  # A00 §12 (W9)
+                                  ("add ebx, 3", "add ecx, 3")])  # P54C-M 92: imm8 pairs
+def test_pair_imm32__one_32_bit_immediate_pairs_on_p54c(u: str, v: str):
+    assert_pair(run(f"    {u}\n    {v}", cpu="p54c", warm=True), 0)
+
+
+def test_pair_imm32__p55c_pairs_two_32_bit_immediates():
+    # No P55C evidence for the rule; Agner's PMMX pairs MOV r32,imm32 with anything [A00 §10.1].
+    assert_pair(run("    mov ebx, 12345678h\n    mov ecx, 12345678h"), 0)
+
+
+# ---------------------------------------------------------------------------------------
 # pair.prefix [§2.3 rule 7; A00 §10.1; VT prefix]
 # ---------------------------------------------------------------------------------------
 
