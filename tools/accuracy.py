@@ -43,10 +43,16 @@ KNOWN = {
     "MOV r": "load + store of one location: r8 matches; r16/r32 cost a clock more than the "
              "rules give and their T tests more still, for a reason no source names (both "
              "lines store to memory, whose path on the test machine is slow)",
-    "FSIN": "65-100 clocks by Agner, who gives no rule for which: the model takes 65 (16 for "
-            "a zero argument, measured); the measurements grow with the reduced argument (66 "
-            "below pi/16, 83-99 from pi/8 to 1.0, 74-80 at multiples of pi/2)",
-    "FCOS": "as FSIN (FCOS of zero: 18, measured)",
+    "FSIN80 (0.0) + FADD": "the FADD after a zero argument adds 1 clock where its latency "
+                           "is 3 (after FCOS(0.739…) it adds 3): no rule gives both (finding "
+                           "17)",
+    "FCOS80 (0.0) + FADD": "as FSIN(0.0) + FADD (finding 17)",
+    "FSIN80 (0.0)": "T 17 against L 16: the independent copies run slower than the chain; the "
+                    "model's run at the latency (finding 17)",
+    "FSIN80 (1.0)": "1.0 is reduced to 1 - pi/2 = -0.57: 96 clocks for FSIN, the most of its "
+                    "group (86-96), where the rule gives 90 (finding 17)",
+    "FCOS80 (Pi)": "pi is reduced to nearly 0: 77 clocks for FCOS, the most of its group "
+                   "(71-77), where the rule gives 72 (finding 17)",
     "FDIV80": "41 clocks measured at 64-bit precision (39 for x/0.5); A00, GPBB, Norton and "
               "MAME all give 39; the model keeps 39 (finding 8)",
 }
@@ -172,21 +178,23 @@ TRUST = """## How far to trust a report
 - **Not modelled**: the L2 and DRAM timing beyond one miss cost, self-modifying code,
   segment loads, interrupts, the P54C BTB's tagging by the preceding pair, close-jump BTB
   aliasing, and data-dependent instruction times other than those the rules page lists
-  (zero divides and square roots, bit scans, CPUID leaves, PUSHA/POPA alignment, REP
-  counts).
+  (zero divides and square roots, FSIN/FCOS arguments, bit scans, CPUID leaves, PUSHA/POPA
+  alignment, REP counts). The FSIN/FCOS rule is read off one chip's measurements; treat its
+  clocks as good to about 5 %.
 """
 
 
 def _trig_note(lines: list[instlat.Line]) -> str:
-    """The share without FSIN/FCOS, whose clocks follow their argument by no known rule."""
+    """How the FSIN/FCOS lines fare: their clocks follow a rule fitted to them (finding 17),
+    so the share without them is given too."""
     trig = [x for x in lines if x.result is not None and x.measured.name.startswith(("FSIN",
                                                                                      "FCOS"))]
     if not trig:
         return ""
     rest = instlat.summarize([x for x in lines if x not in trig])
     ok = sum(instlat.line_ok(x) for x in trig)
-    return (f"Of the {len(trig)} FSIN/FCOS lines, whose clocks follow the argument by no rule "
-            f"a source gives (finding 17 of the rules page), {ok} match; the other "
+    return (f"Of the {len(trig)} FSIN/FCOS lines, whose argument rule was read off these "
+            f"lines (finding 17 of the rules page: no source gives one), {ok} match; the other "
             f"{rest.compared} lines match in {rest.both_within} cases "
             f"({100 * rest.both_within / rest.compared:.1f} %). ")
 

@@ -167,6 +167,22 @@ def _reduce(xm: int, xe: int, f: int) -> tuple[int, int, int, int]:
         g += f + 80 - length
 
 
+def nearest_half_pi(xm: int, xe: int) -> tuple[int, float]:
+    """x = xm * 2**xe, 0 < x < 2**64, as k * pi/2 + r with k the nearest integer: (k, |r|).
+
+    k is exact (x is never a multiple of pi/4 plus exactly pi/4: pi is irrational, and
+    2**-70 of error would need x within that of one); |r| is a float, for the timing model's
+    classes of FSIN/FCOS arguments (pentsim/timing/operands.py).
+    """
+    if xm.bit_length() + xe <= -2:  # x < 1/4 < pi/4
+        return 0, math.ldexp(xm, xe)
+    g = 140  # pi/2 within 4 units of 2**-139; k < 2**64, so r within 2**-73
+    x = xm << (xe + g)  # exact: xe >= -66 here
+    half_pi = pi_fixed(g - 1)
+    k = (2 * x + half_pi) // (2 * half_pi)
+    return k, abs(x - k * half_pi) / (1 << g)
+
+
 def _as_fixed(xm: int, xe: int, f: int) -> tuple[int, int]:
     """xm * 2**xe as an f-bit r * 2**-g, exactly (xm has at most f bits)."""
     shift = f - xm.bit_length()

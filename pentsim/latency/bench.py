@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field, replace
+from fractions import Fraction
 
 from pentsim.isa.mnemonics import STRING
 from pentsim.isa.table import spec
@@ -57,7 +58,8 @@ _X87_POPS = {"fstp", "fistp", "fbstp", "faddp", "fsubp", "fsubrp", "fmulp", "fdi
 class Setup:
     """What the harness establishes before the region."""
 
-    st_values: tuple[float, ...] = (1.5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5, 8.5)  # ST(0)..ST(7)
+    # ST(0)..ST(7); a Fraction is an exact value (a dyadic one: any 80-bit number)
+    st_values: tuple[float | Fraction, ...] = (1.5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5, 8.5)
     precision: int | None = None  # x87 precision control (24, 53, 64 bits), else the default
     registers: tuple[tuple[str, int], ...] = ()  # register values (after the defaults)
     stack_room: bool = False  # lower ESP by 1 KB first (a POP without its PUSH)
@@ -213,7 +215,7 @@ def _listing(bench: Bench, body: list[str], mmx: bool) -> str:
     setup = bench.setup
     pools = _pools(bench.unit)
     x87 = any(f.mnemonic.startswith("f") for f in bench.unit)
-    values = ", ".join(repr(float(v)) for v in reversed(setup.st_values))
+    values = ", ".join(_real_text(v) for v in reversed(setup.st_values))
     chase = _chaser(bench)
     cell = "cell" if chase is None or chase.mnemonic == "mov" else \
         str(_IDENTITY[chase.mnemonic])
@@ -249,6 +251,19 @@ def _listing(bench: Bench, body: list[str], mmx: bool) -> str:
         lines.append("    emms")
     lines += ["    ret", "bench ENDP", "END bench"]
     return "\n".join(line for line in lines if line) + "\n"
+
+
+def _real_text(value: float | Fraction) -> str:
+    """A REAL10 initializer: a float's repr, or a dyadic Fraction's exact decimal (which
+    the assembler turns back into exactly that 80-bit number)."""
+    if not isinstance(value, Fraction):
+        return repr(float(value))
+    n = value.denominator.bit_length() - 1
+    if value.denominator != 1 << n:
+        raise ValueError(f"{value} is not dyadic")
+    digits = str(abs(value.numerator) * 5 ** n).rjust(n + 1, "0")
+    sign = "-" if value < 0 else ""
+    return f"{sign}{digits[:len(digits) - n]}.{digits[len(digits) - n:] or '0'}"
 
 
 def _control_word(precision: int | None) -> str:

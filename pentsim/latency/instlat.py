@@ -12,12 +12,14 @@ compared line on a model and `report()` prints model against measured with the s
 
 from __future__ import annotations
 
-import math
 import re
+import struct
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
+from fractions import Fraction
 from pathlib import Path
 
+from pentsim.isa import f80
 from pentsim.latency.bench import Bench, Result, Setup, bench_for, measure
 from pentsim.latency.forms import Form, parse_form
 from pentsim.masm.errors import PentsimError
@@ -190,20 +192,47 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
         return None, f"not supported: {e.message}"
     x = _angle(argument)
     if not fadd:  # alone only where the result is the argument again: sin 0 = 0, cos x = x
-        return Bench((form,), Setup(st_values=(x,) * 8)), ""
+        return Bench((form,), Setup(st_values=(_exact(x),) * 8)), ""
     # "+ FADD" puts the argument back for the next copy: FADD ST, ST(1) with ST(1) holding
-    # x - f(x), so every copy computes f of the same x
-    restore = x - (math.sin(x) if op == "FSIN" else math.cos(x))
+    # an r that gives x again exactly, so every copy computes f of the same x
+    f = f80.sin if op == "FSIN" else f80.cos
+    restore = _restore(x, f(x, _CW)[0])
     unit = (form, parse_form("FADD st, st(1)"))
-    return Bench(unit, Setup(st_values=(x, restore) + (x,) * 6)), ""
+    return Bench(unit, Setup(st_values=(_exact(x), _exact(restore)) + (_exact(x),) * 6)), ""
 
 
-def _angle(text: str) -> float:
+_CW = 0x037F  # the x87's default: round to nearest, 64-bit precision, exceptions masked
+
+
+def _angle(text: str) -> int:
+    """The argument as an 80-bit number: "Pi/8", "4Pi" scale FLDPI's value by a power of two,
+    as a test that loads pi would; a decimal is the nearest double."""
     t = text.replace("...", "").strip()
-    if "Pi" in t:
-        k, _, d = t.partition("Pi")
-        return (float(k) if k else 1.0) * math.pi / (float(d.strip("/")) if d else 1.0)
-    return float(t)
+    if "Pi" not in t:
+        return f80.from_f64(struct.unpack("<Q", struct.pack("<d", float(t)))[0])[0]
+    k, _, d = t.partition("Pi")
+    scale = Fraction(int(k) if k else 1, int(d.strip("/")) if d else 1)
+    shift = scale.numerator.bit_length() - scale.denominator.bit_length()
+    if Fraction(2) ** shift != scale:
+        raise ValueError(f"{text}: not pi times a power of two")
+    return f80.pi(_CW)[0] + (shift << 64)
+
+
+def _restore(x: int, fx: int) -> int:
+    """An 80-bit r near x - fx with FADD(fx, r) = x exactly where the addends' precision
+    allows it (it does at pi/4, where the argument's class would change), else x - fx."""
+    r = f80.sub(x, fx, _CW)[0]
+    for step in (0, 1, -1, 2, -2, 3, -3):
+        if f80.add(fx, r + step, _CW)[0] == x:
+            return r + step
+    return r
+
+
+def _exact(a: int) -> Fraction:
+    """The value of a finite 80-bit encoding."""
+    sign, biased, sig = a >> 79 & 1, a >> 64 & 0x7FFF, a & ((1 << 64) - 1)
+    value = Fraction(sig) * Fraction(2) ** (max(biased, 1) - 16383 - 63)
+    return -value if sign else value
 
 
 # ---- comparing ------------------------------------------------------------------------------

@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 from pentsim.masm.program import Imm, Instr, Mem, Reg
+from pentsim.timing.operands import TRIG_BIG, TRIG_REDUCED, ZERO
 
 Pairing = Literal["UV", "PU", "PV", "NP"]
 MemKind = Literal["none", "mov", "rm", "rmw"]
@@ -48,10 +49,11 @@ class TimingClass:
     # the model counts from its memory accesses (`accesses` per iteration).
     per_iteration: int = 0
     accesses: int = 0
-    # FDIV/FSQRT (unit 'divider'): the clocks of its end a following divide may overlap,
-    # and the class that applies when the dividend / radicand is zero (it finishes early).
+    # FDIV/FSQRT (unit 'divider'): the clocks of its end a following divide may overlap.
     divide_overlap: int = 0
-    early: TimingClass | None = None
+    # The classes that apply instead for an operand note (timing/operands.py), as (note,
+    # class) pairs: FDIV with a zero dividend, FSQRT of zero, FSIN/FCOS by their argument.
+    variants: tuple[tuple[int, TimingClass], ...] = ()
     # How the clocks depend on the run: 'rep' (the iterations, from the accesses), 'bitscan'
     # (BSF/BSR: the bits scanned), 'cpuid' (the leaf in EAX), 'stack_alignment' (PUSHA/POPA:
     # SP divisible by 4, from the accesses); None: fixed.
@@ -60,6 +62,13 @@ class TimingClass:
     @property
     def result_latency(self) -> int:
         return self.latency or self.clocks
+
+    def for_note(self, note: int | None) -> TimingClass:
+        """The class for an instruction whose operand note is `note` (None: no note)."""
+        for value, variant in self.variants:
+            if value == note:
+                return variant
+        return self
 
 
 _INT = "A00 §28.1"
@@ -254,12 +263,29 @@ _EARLY_FSQRT = TimingClass("NP", 4, "P54C-M 594 (FSQRT80 0.0: L 4, T 3)", unit="
                            int_overlap=3, fp_overlap=2, divide_overlap=1)
 
 
-# FSIN of zero 16 clocks (P54C-M 600), FCOS of zero 18 (613: 19 with the FADD after it, one
-# clock more, as FSIN's 16 and 17 in lines 600-601 show).
-_EARLY_FSIN = TimingClass("NP", 16, "P54C-M 600 (FSIN80 0.0: L 16)", int_overlap=2,
-                          fp_overlap=2)
-_EARLY_FCOS = TimingClass("NP", 18, "P54C-M 613 (FCOS80 0.0 + FADD: L 19)", int_overlap=2,
-                          fp_overlap=2)
+# FSIN and FCOS by their argument x (docs/timing-rules.md#x87.latency, finding 17). A zero
+# finishes early: FSIN 16 clocks (P54C-M 600), FCOS 18 (613: 19 with the FADD after it, one
+# clock more, as FSIN's 16 and 17 in lines 600-601 show). Otherwise Agner's minimum, 65, for
+# |x| <= pi/4 whose reduced argument r is below 1/4; 7 more when x must be reduced (|x| >
+# pi/4, x = k pi/2 + r), 18 more when |r| >= 1/4: the medians over the P54C lines of each
+# kind (602-622). Their last 2 clocks overlap later integer and FP instructions [A00 §28.2].
+_TRIG_BASE, _TRIG_REDUCED, _TRIG_BIG = 65, 7, 18
+_TRIG_SOURCE = "A00 §28.2 (65-100), P54C-M 600-622"
+
+
+def _trig_class(m: str) -> TimingClass:
+    zero = 16 if m == "fsin" else 18
+    variants = [(ZERO, TimingClass("NP", zero, "P54C-M 600, 613 (a zero argument)",
+                                   int_overlap=2, fp_overlap=2))]
+    for note, extra, what in ((TRIG_REDUCED, _TRIG_REDUCED, "reduced"),
+                              (TRIG_BIG, _TRIG_BIG, "|r| >= 1/4"),
+                              (TRIG_REDUCED | TRIG_BIG, _TRIG_REDUCED + _TRIG_BIG,
+                               "reduced, |r| >= 1/4")):
+        variants.append((note, TimingClass("NP", _TRIG_BASE + extra,
+                                           f"{_TRIG_SOURCE} ({what})", int_overlap=2,
+                                           fp_overlap=2)))
+    return TimingClass("NP", _TRIG_BASE, _TRIG_SOURCE + " (|x| <= pi/4, |x| < 1/4)",
+                       int_overlap=2, fp_overlap=2, variants=tuple(variants))
 
 
 def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
@@ -281,11 +307,10 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
         return TimingClass("NP", clocks, _X87 + " (19/33/39 by precision control); the next "
                            "divide may start in its last clock, and a zero dividend takes 6 "
                            "(P54C-M 584-587)", unit="divider", int_overlap=clocks - 1,
-                           fp_overlap=2, fx=True, divide_overlap=1, early=_EARLY_FDIV)
-    if m in ("fsin", "fcos"):  # 65-100 [A00 §28.2]; a zero argument: 16 / 18 [P54C-M]
-        return TimingClass("NP", 65, _X87 + " (65-100: the minimum); a zero argument "
-                           "finishes early (P54C-M 600, 613)", int_overlap=2, fp_overlap=2,
-                           early=_EARLY_FSIN if m == "fsin" else _EARLY_FCOS)
+                           fp_overlap=2, fx=True, divide_overlap=1,
+                           variants=((ZERO, _EARLY_FDIV),))
+    if m in ("fsin", "fcos"):
+        return _trig_class(m)
     if m in ("fidiv", "fidivr"):  # 22/36/42 by precision, 38 clocks overlap integer code
         clocks = {24: 22, 53: 36, 64: 42}[precision_bits]
         return TimingClass("NP", clocks, _X87 + " (22/36/42 by precision control)",
@@ -294,7 +319,8 @@ def _x87(instr: Instr, precision_bits: int = 64) -> TimingClass:
     if m == "fsqrt":
         return TimingClass("NP", 70, _X87 + "; the next divide may start in its last clock, and "
                            "a zero operand takes 4 (P54C-M 591-594)", unit="divider",
-                           int_overlap=69, fp_overlap=2, divide_overlap=1, early=_EARLY_FSQRT)
+                           int_overlap=69, fp_overlap=2, divide_overlap=1,
+                           variants=((ZERO, _EARLY_FSQRT),))
     fixed = {
         "fild": (3, 2, 2), "fist": (6, 0, 0), "fistp": (6, 0, 0), "fldz": (2, 0, 0),
         "fld1": (2, 0, 0), "fldpi": (5, 2, 2), "fnstsw": (2, 0, 0), "fstsw": (2, 0, 0),

@@ -3,11 +3,12 @@
 Most clock counts are fixed per form, but the P54C measurements show x87 division and
 square root finishing early when the dividend or the radicand is zero (FDIV 6 clocks,
 FSQRT 4: docs/timing-rules.md#x87.latency, P54C-M lines 587 and 594), BSF/BSR take about
-11 + 2 clocks per bit scanned (A97), FSIN/FCOS of zero take 16/18 (P54C-M 600, 613), and
-CPUID's clocks follow its leaf. A timed run passes
-`probes(program)` to the Machine, which records what each probe returns in `Trace.notes`
-for that step; the model reads the note (ZERO: the operand is zero). A Trace made without
-probes times these instructions by the table, which is the usual case of non-zero data.
+11 + 2 clocks per bit scanned (A97), FSIN/FCOS take 16 to 90 clocks by their argument
+(docs/timing-rules.md#x87.latency, P54C-M 600-622), and CPUID's clocks follow its leaf. A
+timed run passes `probes(program)` to the Machine, which records what each probe returns in
+`Trace.notes` for that step; the model reads the note (ZERO: the operand is zero; for
+FSIN/FCOS also TRIG_REDUCED and TRIG_BIG, as bits). A Trace made without probes times these
+instructions by the table, which is the usual case: non-zero data, a small argument.
 """
 
 from __future__ import annotations
@@ -16,9 +17,12 @@ from collections.abc import Callable
 
 from pentsim.exec.memory import Memory
 from pentsim.exec.state import CpuState
+from pentsim.isa.elementary import nearest_half_pi
 from pentsim.masm.program import Instr, Mem, Program, Reg
 
 ZERO = 1
+TRIG_BIG = 2  # FSIN/FCOS: the reduced argument r has |r| >= 1/4
+TRIG_REDUCED = 4  # FSIN/FCOS: |x| > pi/4, so x is reduced to k pi/2 + r first
 _DIVIDES = {"fdiv", "fdivp", "fidiv"}
 _REVERSED = {"fdivr", "fdivrp", "fidivr"}
 _FLOAT_MAGNITUDE = {4: (1 << 31) - 1, 8: (1 << 63) - 1, 10: (1 << 79) - 1}
@@ -42,8 +46,10 @@ def _probe(instr: Instr) -> Probe | None:
         return _bits_scanned(instr.operands[1], reverse=m == "bsr")
     if m == "cpuid":
         return lambda state, memory: state.gpr[0]
-    if m in ("fsqrt", "fsin", "fcos"):
+    if m == "fsqrt":
         return _st_is_zero(0)
+    if m in ("fsin", "fcos"):
+        return lambda state, memory: trig_note(state.st(0))
     if m not in _DIVIDES and m not in _REVERSED:
         return None
     ops = instr.operands
@@ -93,6 +99,22 @@ def _st_is_zero(j: int) -> Probe:
     def probe(state: CpuState, memory: Memory) -> int:
         return ZERO if state.st(j) & _FLOAT_MAGNITUDE[10] == 0 else 0
     return probe
+
+
+def trig_note(a: int) -> int:
+    """FSIN/FCOS of the 80-bit `a`: ZERO, or TRIG_REDUCED and TRIG_BIG as bits (0: |x| <=
+    pi/4 and |x| < 1/4). NaNs, infinities, unnormals and |x| >= 2**63 (which the CPU leaves
+    alone) give 0."""
+    biased, sig = a >> 64 & 0x7FFF, a & ((1 << 64) - 1)
+    if biased == 0 and sig == 0:
+        return ZERO
+    if biased == 0x7FFF or not (sig >> 63 or biased == 0):
+        return 0
+    exponent = max(biased, 1) - 16383 - 63  # x = sig * 2**exponent
+    if sig.bit_length() + exponent > 63:
+        return 0
+    k, r = nearest_half_pi(sig, exponent)
+    return (TRIG_REDUCED if k else 0) | (TRIG_BIG if r >= 0.25 else 0)
 
 
 def _memory_is_zero(mem: Mem, integer: bool) -> Probe:

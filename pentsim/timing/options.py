@@ -79,8 +79,8 @@ RULES: dict[str, Rule] = {r.name: r for r in (
          "busy `write_clocks`; a store waits for a free one", "A00 §7, GPBB ch.20"),
     Rule("x87.latency", "x87 latencies, overlap and throughput: FADD/FMUL 3 (pipelined), FMUL "
          "not in the clock after an FMUL, FDIV 19/33/39, FSQRT 70, a divide only in the last "
-         "clock of the previous one, zero dividend/radicand 6/4, trailing clocks overlap "
-         "later instructions",
+         "clock of the previous one, zero dividend/radicand 6/4, FSIN/FCOS 16-90 by argument, "
+         "trailing clocks overlap later instructions",
          "A00 §24, §28.2, GPBB ch.63, P54C-M"),
     Rule("x87.fxch", "FXCH is a rename at decode and never waits for the registers it swaps; "
          "it pairs in V after FLD/FADD/FSUB/FMUL/FDIV/FCOM/FCHS/FABS and is then free; "

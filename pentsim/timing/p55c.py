@@ -23,7 +23,6 @@ from pentsim.masm.program import Program
 from pentsim.timing import reasons
 from pentsim.timing.cache import Cache
 from pentsim.timing.classes import timing_class
-from pentsim.timing.operands import ZERO
 from pentsim.timing.options import RULES, Options
 from pentsim.timing.reasons import Places
 from pentsim.timing.static import StaticInfo, static_table
@@ -615,7 +614,7 @@ class P55CModel:
         rule: `x87.latency` governs only the waits for results and for the FPU). -1 marks
         a cost that depends on the run (`_dynamic_clocks`)."""
         tc = s.tc
-        if tc.data or (tc.early is not None and _occupancy(tc.early) != _occupancy(tc)):
+        if tc.data or any(_occupancy(v) != _occupancy(tc) for _, v in tc.variants):
             return -1
         if s.instr.mnemonic == "fxch" and not self.on["x87.fxch"]:
             return 0
@@ -628,11 +627,11 @@ class P55CModel:
         clocks for the iterations its memory accesses show [A00 §28.1]. BSF/BSR: about
         11 + 2n for n bits scanned [A97], 6 (BSF) / 7 (BSR) for a zero source [P54C-M].
         CPUID: 14 for leaf 0, 16 for the others [P54C-M]. 16-bit PUSHA/POPA: 9 when SP is
-        divisible by 4, else 5 [A00 §28.1]. FSIN/FCOS of zero: their early class."""
+        divisible by 4, else 5 [A00 §28.1]. x87 instructions whose clocks follow an operand
+        (a zero divide, FSIN/FCOS by their argument): the class for its note."""
         tc = s.tc
-        if tc.data is None:  # an x87 instruction that finishes early on a zero operand
-            early = self.notes.get(k) == ZERO
-            return _occupancy(tc.early if early else tc)
+        if tc.data is None:
+            return _occupancy(tc.for_note(self.notes.get(k)))
         if tc.data == "rep":
             return tc.clocks + tc.per_iteration * (len(steps[k][1]) // tc.accesses)
         if tc.data == "stack_alignment":  # the lowest stack address is SP (after PUSHA)
@@ -706,8 +705,7 @@ class P55CModel:
         tc = s.tc
         if s.instr.mnemonic in _FDIV:  # 19/33/39 clocks by the precision in force [A00 §28.2]
             tc = self._fdiv_class(s)
-        if note == ZERO and tc.early is not None:  # a zero operand finishes early
-            tc = tc.early
+        tc = tc.for_note(note)  # a zero divide, FSIN/FCOS by argument (timing/operands.py)
         if self.on["x87.latency"]:
             self.fp_free = start + max(1, tc.clocks - tc.fp_overlap)
             if s.instr.mnemonic not in ("fnstsw", "fstsw", "fnstcw", "fstcw", "fldcw"):

@@ -9,6 +9,7 @@ a bound that is too tight would show, against the independent decimal reference.
 from __future__ import annotations
 
 import random
+from decimal import localcontext
 from fractions import Fraction
 
 import pytest
@@ -84,3 +85,24 @@ def test_constants() -> None:
             pi, ln2 = ref._pi(), ref.Decimal(2).ln()
         assert abs(Fraction(el.pi_fixed(f)) - Fraction(pi) * 2**f) <= 4
         assert abs(Fraction(el.ln2_fixed(f)) - Fraction(ln2) * 2**f) <= 4
+
+
+def test_nearest_half_pi_against_the_decimal_reference() -> None:
+    # The timing model's FSIN/FCOS classes read k (exact) and |r| from nearest_half_pi; the
+    # reference reduces with a 120-digit pi. Random 64-bit x from 2**-3 to 2**63, and the
+    # arguments on a boundary: FLDPI's value / 4 lies above pi/4 (k = 1), the double pi/4
+    # below it (k = 0).
+    rng = random.Random(7)
+    cases = [_x(rng, -3, 64) for _ in range(CASES)]
+    cases += [(0xC90FDAA22168C235, -64), (int(Fraction(0.7853981633974483) * 2**64), -64)]
+    for m, e in cases:
+        k, r = el.nearest_half_pi(m, e)
+        with localcontext(ref._CTX):
+            half_pi = ref._pi() / 2
+            x = ref._dec(Fraction(m) * Fraction(2) ** e)
+            expected_k = int((x / half_pi).to_integral_value())
+            expected_r = float(abs(x - expected_k * half_pi))
+        assert k == expected_k, (m, e)
+        assert abs(r - expected_r) <= 2**-60 + 1e-15 * r, (m, e)
+    assert el.nearest_half_pi(0xC90FDAA22168C235, -64)[0] == 1
+    assert el.nearest_half_pi(int(Fraction(0.7853981633974483) * 2**64), -64)[0] == 0

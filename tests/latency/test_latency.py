@@ -125,3 +125,37 @@ def test_cli(capsys, tmp_path):
     assert "no MMX" in capsys.readouterr().out
     assert main(["latency", "--compare", str(tmp_path / "none.txt")]) == 2
 
+
+
+def test_p54c_table_share():
+    # Issue 9's target: at least 95 % of the compared lines of the measured P54C table within
+    # 0.1 clock (or 5 % above 2 clocks) in both L and T, and every line left out says why.
+    lines = instlat.compare(instlat.read(MEASURED), Options(cpu="p54c"))
+    s = instlat.summarize(lines)
+    assert s.both_within >= 0.95 * s.compared, (s.both_within, s.compared)
+    assert all(x.reason for x in lines if x.result is None)
+
+
+@pytest.mark.parametrize("argument", ["0.0", "1.0", "Pi/32", "Pi/8", "Pi/4", "Pi", "4Pi"])
+@pytest.mark.parametrize("op", ["FSIN", "FCOS"])
+def test_trig_arguments_come_back(op: str, argument: str):
+    # "+ FADD" lines: FADD ST, ST(1) with the restore value gives the argument back (bit for
+    # bit where the two addends' precision allows, always at pi/4, where the class of the
+    # argument would change), so every copy computes f of an argument of the same class.
+    from pentsim.isa import f80
+    from pentsim.timing.operands import trig_note as note
+    x = instlat._angle(argument)
+    fx = (f80.sin if op == "FSIN" else f80.cos)(x, instlat._CW)[0]
+    back = f80.add(fx, instlat._restore(x, fx), instlat._CW)[0]
+    assert note(back) == note(x)
+    if argument in ("Pi/4", "0.0"):
+        assert back == x
+
+
+def test_trig_pi_arguments_are_fldpi_scaled():
+    # Pi/4 as a test builds it from FLDPI's 80-bit value (C90FDAA22168C235h, above pi), so
+    # it lies above pi/4 and FSIN reduces it, as the measured 91 clocks (not 84) suggest.
+    from pentsim.isa import elementary
+    x = instlat._angle("Pi/4")
+    assert x & ((1 << 64) - 1) == 0xC90FDAA22168C235
+    assert elementary.nearest_half_pi(x & ((1 << 64) - 1), (x >> 64) - 16383 - 63)[0] == 1

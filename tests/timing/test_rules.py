@@ -1023,12 +1023,39 @@ def test_x87_latency__zero_dividend_and_radicand_finish_early():
     assert r.gap(1, 2) == 4
     r = run("    fld val\n    fsqrt\n    fsqrt")  # non-zero: 70
     assert r.gap(1, 2) == 70
-    # FSIN of zero: 16 clocks (P54C-M 600). Of a non-zero argument: Agner's minimum 65, whose
-    # last 2 clocks overlap integer instructions: the NEG after it issues at 65 - 2.
-    r = run("    fldz\n    fsin\n    fsin")
-    assert r.gap(1, 2) == 16
-    r = run("    fld val\n    fsin\n    neg eax")
-    assert r.gap(1, 2) == 63
+
+
+# FSIN/FCOS by argument (x87.latency) [docs/timing-rules.md#x87.latency, finding 17; A00
+# §28.2; P54C-M 600-622]: clocks by the argument x = k pi/2 + r. Each is timed by the
+# FSIN/FCOS after it, which reads its result, so the gap is the first one's clocks.
+_REAL4 = {"0.125": "3E000000h", "0.5": "3F000000h"}
+
+
+@pytest.mark.parametrize("load, clocks", [
+    ("fldz", 16),  # zero finishes early (P54C-M 600)
+    ("0.125", 65),  # |x| <= pi/4, |r| < 1/4: Agner's minimum
+    ("0.5", 65 + 18),  # |r| >= 1/4: 18 more
+    ("fldpi", 65 + 7),  # reduced (pi = 2 pi/2 + a hair): 7 more
+    ("fld1", 65 + 7 + 18),  # reduced to 1 - pi/2 = -0.57: both
+])
+@pytest.mark.parametrize("op", ["fsin", "fcos"])
+def test_x87_trig__clocks_follow_the_argument(op: str, load: str, clocks: int):
+    if load in _REAL4:
+        load = f"mov dword ptr [buf], {_REAL4[load]}\n    fld dword ptr [buf]"
+    if op == "fcos" and clocks == 16:
+        clocks = 18  # FCOS of zero (P54C-M 613)
+    body = f"    {load}\n    {op}\n    {op}"
+    for cpu in ("p55c", "p54c"):
+        r = run(body, cpu=cpu)
+        first = next(i for i in range(len(r.timeline.issues)) if r[i].instr.mnemonic == op)
+        assert r.gap(first, first + 1) == clocks, cpu
+
+
+def test_x87_trig__last_two_clocks_overlap_integer_instructions():
+    # Agner's i-ov 2 [A00 §28.2]: the NEG after an FSIN of 0.125 (65 clocks) issues at 63.
+    r = run("    mov dword ptr [buf], 3E000000h\n    fld dword ptr [buf]\n    fsin\n"
+            "    neg eax")
+    assert r.gap(2, 3) == 63
 
 
 def test_x87_latency__fdiv_does_not_overlap_integer_multiply():
@@ -1171,3 +1198,15 @@ def test_options_reject_unknown_rules():
     from pentsim.masm.errors import PentsimError
     with pytest.raises(PentsimError, match="unknown timing rule agy"):
         Options(disabled=frozenset({"agy"}))
+
+
+def test_x87_trig__arguments_outside_the_rule_take_the_table_class():
+    # NaN, infinity and |x| >= 2**63 (FSIN/FCOS leave them, C2 set) get no note: the table's
+    # 65. The sign does not matter: -pi is reduced like pi; -0 is a zero; a denormal is small.
+    from pentsim.timing.operands import TRIG_REDUCED, ZERO, trig_note
+    pi = 0x4000_C90FDAA22168C235
+    assert trig_note(pi) == trig_note(pi | 1 << 79) == TRIG_REDUCED
+    assert trig_note(1 << 79) == ZERO and trig_note(1) == 0
+    assert trig_note(0x7FFF_C000000000000000) == trig_note(0x7FFF_8000000000000000) == 0
+    assert trig_note((16383 + 63) << 64 | 1 << 63) == 0  # 2**63
+    assert trig_note((16383 + 62) << 64 | 1 << 63) & TRIG_REDUCED  # 2**62 is reduced
