@@ -6,7 +6,7 @@ Two kinds of evidence: the published worked examples with the clocks their autho
 P54C instruction table (docs/data/, compared with `pentsim latency --compare`). The page is
 generated so that it never drifts from the model; run it after changing a rule:
 
-    python3 -m tools.accuracy          # about two minutes
+    python3 -m tools.accuracy          # under a minute
 """
 
 from __future__ import annotations

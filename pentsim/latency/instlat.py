@@ -190,7 +190,7 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
         form = parse_form(op)
     except PentsimError as e:
         return None, f"not supported: {e.message}"
-    x = _angle(argument)
+    x = trig_argument(argument)
     if not fadd:  # alone only where the result is the argument again: sin 0 = 0, cos x = x
         return Bench((form,), Setup(st_values=(_exact(x),) * 8)), ""
     # "+ FADD" puts the argument back for the next copy: FADD ST, ST(1) with ST(1) holding
@@ -204,7 +204,7 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
 _CW = 0x037F  # the x87's default: round to nearest, 64-bit precision, exceptions masked
 
 
-def _angle(text: str) -> int:
+def trig_argument(text: str) -> int:
     """The argument as an 80-bit number: "Pi/8", "4Pi" scale FLDPI's value by a power of two,
     as a test that loads pi would; a decimal is the nearest double."""
     t = text.replace("...", "").strip()

@@ -144,7 +144,7 @@ def test_trig_arguments_come_back(op: str, argument: str):
     # argument would change), so every copy computes f of an argument of the same class.
     from pentsim.isa import f80
     from pentsim.timing.operands import trig_note as note
-    x = instlat._angle(argument)
+    x = instlat.trig_argument(argument)
     fx = (f80.sin if op == "FSIN" else f80.cos)(x, instlat._CW)[0]
     back = f80.add(fx, instlat._restore(x, fx), instlat._CW)[0]
     assert note(back) == note(x)
@@ -156,6 +156,6 @@ def test_trig_pi_arguments_are_fldpi_scaled():
     # Pi/4 as a test builds it from FLDPI's 80-bit value (C90FDAA22168C235h, above pi), so
     # it lies above pi/4 and FSIN reduces it, as the measured 91 clocks (not 84) suggest.
     from pentsim.isa import elementary
-    x = instlat._angle("Pi/4")
+    x = instlat.trig_argument("Pi/4")
     assert x & ((1 << 64) - 1) == 0xC90FDAA22168C235
     assert elementary.nearest_half_pi(x & ((1 << 64) - 1), (x >> 64) - 16383 - 63)[0] == 1
