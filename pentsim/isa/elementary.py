@@ -170,9 +170,10 @@ def _reduce(xm: int, xe: int, f: int) -> tuple[int, int, int, int]:
 def nearest_half_pi(xm: int, xe: int) -> tuple[int, float]:
     """x = xm * 2**xe, 0 < x < 2**64, as k * pi/2 + r with k the nearest integer: (k, |r|).
 
-    k is exact (x is never a multiple of pi/4 plus exactly pi/4: pi is irrational, and
-    2**-70 of error would need x within that of one); |r| is a float, for the timing model's
-    classes of FSIN/FCOS arguments (pentsim/timing/operands.py).
+    r is computed within 2**-73, so k is the nearest integer whenever x lies farther than
+    that from an odd multiple of pi/4 (FLDPI's value / 4, the 80-bit number nearest pi/4,
+    lies about 2**-66 above it). |r| is a float: the timing model only compares it with 1/4
+    to class FSIN/FCOS arguments (pentsim/timing/operands.py).
     """
     if xm.bit_length() + xe <= -2:  # x < 1/4 < pi/4
         return 0, math.ldexp(xm, xe)

@@ -194,7 +194,7 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
     if not fadd:  # alone only where the result is the argument again: sin 0 = 0, cos x = x
         return Bench((form,), Setup(st_values=(_exact(x),) * 8)), ""
     # "+ FADD" puts the argument back for the next copy: FADD ST, ST(1) with ST(1) holding
-    # an r that gives x again exactly, so every copy computes f of the same x
+    # an r that gives x again (`_restore`), so every copy computes f of the same x
     f = f80.sin if op == "FSIN" else f80.cos
     restore = _restore(x, f(x, _CW)[0])
     unit = (form, parse_form("FADD st, st(1)"))
