@@ -72,7 +72,7 @@ class CpuDescription:
     # Pairing differences.
     u_only_prefixes: frozenset[str]  # prefix kinds that keep an instruction out of V
     disp_imm_u_only: bool  # displacement + immediate: True = U only, False = never pairs
-    pair_imm32_once: bool  # two instructions that each carry a 32-bit immediate do not pair
+    one_imm32_per_pair: bool  # a pair carries at most one 32-bit immediate
     first_time_pairing: bool  # first execution pairs only after a 1-byte instruction
     # Branches: the predictor and the penalties beyond the predicted cost.
     predictor: Callable[[], object]
@@ -115,7 +115,7 @@ P55C = CpuDescription(
     # segment/REP/LOCK: U only; 66h/67h/0Fh either pipe [timing-rules#pair.prefix; A00 §10.1]
     u_only_prefixes=frozenset({"seg", "rep"}),
     disp_imm_u_only=True,  # [timing-rules#pair.disp_imm; A00 §10.1 rule 8]
-    pair_imm32_once=False,  # no P55C evidence for it [timing-rules#pair.imm32]
+    one_imm32_per_pair=False,  # no P55C evidence for it [timing-rules#pair.imm32]
     first_time_pairing=False,  # the 2000 text: PMMX is exempt [A00 §8]
     predictor=PmmxPredictor,  # [timing-rules#branch.predict; A00 §22.2]
     jcc_mispredict=(4, 5), jmp_mispredict=4, ret_mispredict=4,  # [A00 §22.2, AM]
@@ -141,7 +141,7 @@ P54C = CpuDescription(
     # MOV r32,imm32 and ADD r32,imm32 copies measure 1.0 clock each where the imm8 forms
     # pair, while an imm32 pairs beside no immediate or an imm8 [timing-rules#pair.imm32;
     # P54C-M 18, 66-69; A00 §10.1 rule 2, §12]
-    pair_imm32_once=True,
+    one_imm32_per_pair=True,
     first_time_pairing=True,  # [timing-rules#pair.first_time; A00 §8, GPBB ch.20]
     predictor=P5Predictor,  # [A00 §22.1]
     # Jcc 3 in U / 4 in V; JMP/CALL 3 in total = 2 beyond its clock [GPBB ch.19/21];

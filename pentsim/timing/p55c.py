@@ -234,7 +234,7 @@ class P55CModel:
             return reasons.displacement_and_immediate(nxt, cpu.disp_imm_u_only)
         if on("pair.disp_imm") and not cpu.disp_imm_u_only and u.disp_and_imm:
             return reasons.this_displacement_and_immediate(this, nxt)
-        if on("pair.imm32") and cpu.pair_imm32_once and u.imm32 and v.imm32:
+        if on("pair.imm32") and cpu.one_imm32_per_pair and u.imm32 and v.imm32:
             return reasons.two_imm32(this, nxt)
         if on("pair.prefix"):
             reason = self._prefix_reason(u, v)
