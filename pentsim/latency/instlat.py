@@ -190,7 +190,10 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
         form = parse_form(op)
     except PentsimError as e:
         return None, f"not supported: {e.message}"
-    x = trig_argument(argument)
+    try:
+        x = trig_argument(argument)
+    except ValueError as e:
+        return None, f"not compared: {e}"
     if not fadd:  # alone only where the result is the argument again: sin 0 = 0, cos x = x
         return Bench((form,), Setup(st_values=(_exact(x),) * 8)), ""
     # "+ FADD" puts the argument back for the next copy: FADD ST, ST(1) with ST(1) holding
@@ -205,17 +208,26 @@ _CW = 0x037F  # the x87's default: round to nearest, 64-bit precision, exception
 
 
 def trig_argument(text: str) -> int:
-    """The argument as an 80-bit number: "Pi/8", "4Pi" scale FLDPI's value by a power of two,
-    as a test that loads pi would; a decimal is the nearest double."""
+    """The argument as an 80-bit number: "Pi/8" or "4Pi" is FLDPI's value times 4 or over 8,
+    rounded as the x87 would (exact for powers of two), as a test that loads pi computes it;
+    a decimal is the nearest double. ValueError for anything else."""
     t = text.replace("...", "").strip()
     if "Pi" not in t:
-        return f80.from_f64(struct.unpack("<Q", struct.pack("<d", float(t)))[0])[0]
+        try:
+            value = float(t)
+        except ValueError:
+            raise ValueError(f"the argument {text} is neither a number nor a multiple of Pi") \
+                from None
+        return f80.from_f64(struct.unpack("<Q", struct.pack("<d", value))[0])[0]
     k, _, d = t.partition("Pi")
-    scale = Fraction(int(k) if k else 1, int(d.strip("/")) if d else 1)
-    shift = scale.numerator.bit_length() - scale.denominator.bit_length()
-    if Fraction(2) ** shift != scale:
-        raise ValueError(f"{text}: not pi times a power of two")
-    return f80.pi(_CW)[0] + (shift << 64)
+    if not re.fullmatch(r"\d*", k) or not re.fullmatch(r"(/\d+)?", d) or d == "/0":
+        raise ValueError(f"the argument {text} is not kPi or kPi/d")
+    x = f80.pi(_CW)[0]
+    if k:
+        x = f80.mul(x, f80.from_int(int(k))[0], _CW)[0]
+    if d:
+        x = f80.div(x, f80.from_int(int(d[1:]))[0], _CW)[0]
+    return x
 
 
 def _restore(x: int, fx: int) -> int:

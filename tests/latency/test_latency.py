@@ -159,3 +159,15 @@ def test_trig_pi_arguments_are_fldpi_scaled():
     x = instlat.trig_argument("Pi/4")
     assert x & ((1 << 64) - 1) == 0xC90FDAA22168C235
     assert elementary.nearest_half_pi(x & ((1 << 64) - 1), (x >> 64) - 16383 - 63)[0] == 1
+
+
+def test_trig_argument_the_tool_cannot_build_is_not_compared(tmp_path):
+    # An InstLatX file with an argument that is neither a number nor kPi/d: the line is
+    # listed with why, and the comparison goes on (no traceback).
+    path = tmp_path / "m.txt"
+    path.write_text(
+        " 700 X87   :FSIN80 (abc) + FADD         L: 449.06ns= 75.0c  T: 450.05ns= 75.17c\n"
+        " 701 X87   :FSIN80 (3Pi) + FADD         L: 449.06ns= 75.0c  T: 450.05ns= 75.17c\n")
+    lines = instlat.compare(instlat.read(path), Options(cpu="p54c"))
+    assert lines[0].result is None and "neither a number nor a multiple of Pi" in lines[0].reason
+    assert lines[1].result is not None  # 3Pi: FLDPI's value times 3, rounded
