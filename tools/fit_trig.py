@@ -16,9 +16,9 @@ so the share says how the rule does on a line it was not read from.
 
 from __future__ import annotations
 
-import re
 import statistics
 from pathlib import Path
+from typing import NamedTuple
 
 from pentsim.latency import instlat
 from pentsim.timing.classes import _TRIG_BASE, _TRIG_BIG, _TRIG_REDUCED
@@ -27,34 +27,44 @@ from pentsim.timing.operands import TRIG_BIG, TRIG_REDUCED, ZERO, trig_note
 ROOT = Path(__file__).resolve().parents[1]
 MEASURED = ROOT / "docs/data/GenuineIntel000052C_P54C_InstLatX86.txt"
 FADD = 3  # the FADD's latency [A00 §28.2]
-_NAME = re.compile(r"F(SIN|COS)80 \((.*?)\)\s*(\+\s*FADD)?")
 
 
-def trig_lines(path: Path = MEASURED) -> list[tuple[instlat.Measured, int, float]]:
-    """(line, note of its argument, clocks of the function) for each non-zero line."""
+class TrigLine(NamedTuple):
+    measured: instlat.Measured
+    note: int  # the argument's class (timing/operands.py)
+    fadd: bool  # timed with the FADD that restores the argument
+
+    @property
+    def clocks(self) -> float:
+        """The function's own clocks: L, less the FADD's."""
+        return self.measured.latency - (FADD if self.fadd else 0)
+
+
+def trig_lines(path: Path = MEASURED) -> list[TrigLine]:
+    """The non-zero FSIN/FCOS lines, read as `pentsim latency` reads them."""
     out = []
     for m in instlat.read(path):
-        match = _NAME.fullmatch(m.name.strip())
+        match = instlat.TRIG_LINE.match(" ".join(m.name.split()))
         if match is None or m.latency is None:
             continue
         note = trig_note(instlat.trig_argument(match[2]))
         if note != ZERO:
-            out.append((m, note, m.latency - (FADD if match[3] else 0)))
+            out.append(TrigLine(m, note, bool(match[3])))
     return out
 
 
-def fit(lines: list[tuple[instlat.Measured, int, float]]) -> tuple[float, float]:
+def fit(lines: list[TrigLine]) -> tuple[float, float]:
     """(REDUCED, BIG): the medians over the lines of each kind."""
-    reduced = statistics.median(c - _TRIG_BASE for _, n, c in lines if n == TRIG_REDUCED)
-    big = statistics.median(c - _TRIG_BASE - (reduced if n & TRIG_REDUCED else 0)
-                            for _, n, c in lines if n & TRIG_BIG)
+    reduced = statistics.median(x.clocks - _TRIG_BASE for x in lines if x.note == TRIG_REDUCED)
+    big = statistics.median(x.clocks - _TRIG_BASE - (reduced if x.note & TRIG_REDUCED else 0)
+                            for x in lines if x.note & TRIG_BIG)
     return reduced, big
 
 
-def predict(m: instlat.Measured, note: int, reduced: float, big: float) -> float:
-    fadd = FADD if "FADD" in m.name else 0
-    return _TRIG_BASE + (reduced if note & TRIG_REDUCED else 0) + \
-        (big if note & TRIG_BIG else 0) + fadd
+def predict(x: TrigLine, reduced: float, big: float) -> float:
+    """L of the line's benchmark under the rule with these two constants."""
+    return _TRIG_BASE + (reduced if x.note & TRIG_REDUCED else 0) + \
+        (big if x.note & TRIG_BIG else 0) + (FADD if x.fadd else 0)
 
 
 def main() -> int:
@@ -64,9 +74,10 @@ def main() -> int:
     print(f"medians: REDUCED {reduced:g} (classes.py: {_TRIG_REDUCED}), "
           f"BIG {big:g} (classes.py: {_TRIG_BIG})")
     held = 0
-    for i, (m, note, _) in enumerate(lines):
+    for i, x in enumerate(lines):
         r, b = fit(lines[:i] + lines[i + 1:])
-        p = predict(m, note, round(r), round(b))
+        p = predict(x, round(r), round(b))
+        m = x.measured
         ok = instlat.within(p, m.latency) and instlat.within(p, m.throughput)
         held += ok
         print(f"  {m.index:4}  {m.name:32} L {m.latency:6.2f}  left out: {p:3.0f} "

@@ -1071,6 +1071,13 @@ def to_float(a: int) -> float:
     return struct.unpack("<d", bits.to_bytes(8, "little"))[0]
 
 
+def exact(a: int) -> tuple[int, int, int] | None:
+    """(sign, sig, exp) with the value (-1)**sign * sig * 2**exp of a zero or a finite
+    encoding (denormals too); None for infinities, NaNs and invalid encodings."""
+    x = _decode(a)
+    return (x.sign, x.sig, x.exp) if x.kind in (_Kind.ZERO, _Kind.FINITE) else None
+
+
 def from_float(x: float) -> int:
     """The extended value equal to the float x (exact; a signalling NaN comes back quiet)."""
     return from_f64(int.from_bytes(struct.pack("<d", x), "little"))[0]

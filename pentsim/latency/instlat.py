@@ -13,12 +13,12 @@ compared line on a model and `report()` prints model against measured with the s
 from __future__ import annotations
 
 import re
-import struct
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from pathlib import Path
 
+from pentsim.exec.state import FNINIT_CW
 from pentsim.isa import f80
 from pentsim.latency.bench import Bench, Result, Setup, bench_for, measure
 from pentsim.latency.forms import Form, parse_form
@@ -91,7 +91,8 @@ _POPS = {"pop", "popa", "popad", "popf", "popfd"}
 # Single string reads and POPA/POPAD without PUSHA: each copy reads memory the one before
 # did not, and the measured excess is the board's L2 fill time (timing-rules.md finding 10).
 _STREAMS = re.compile(r"^(LODS|SCAS|CMPS)[BWD]$|^POPAD?$")
-_TRIG = re.compile(r"^(FSIN|FCOS)80 \(([^)]*)\)\s*(\+\s*FADD)?$")
+# FSIN/FCOS lines: the function, its argument, and whether an FADD restores the argument
+TRIG_LINE = re.compile(r"^(FSIN|FCOS)80 \(([^)]*)\)\s*(\+\s*FADD)?$")
 
 
 def benchmark(name: str) -> tuple[Bench | None, str]:
@@ -116,7 +117,7 @@ def benchmark(name: str) -> tuple[Bench | None, str]:
         return _divide(m[1], m[2], m[3])
     if m := _X87_PRECISION.match(n):
         return _x87_precision(m[1], int(m[2]), m[3])
-    if m := _TRIG.match(n):
+    if m := TRIG_LINE.match(n):
         return _trig(m[1], m[2], bool(m[3]))
     if n == "FMUL st(2i) FADD st(2i+1)":
         return None, "not compared: the file does not give the register pattern of its " \
@@ -199,12 +200,9 @@ def _trig(op: str, argument: str, fadd: bool) -> tuple[Bench | None, str]:
     # "+ FADD" puts the argument back for the next copy: FADD ST, ST(1) with ST(1) holding
     # an r that gives x again (`_restore`), so every copy computes f of the same x
     f = f80.sin if op == "FSIN" else f80.cos
-    restore = _restore(x, f(x, _CW)[0])
+    restore = _restore(x, f(x, FNINIT_CW)[0])
     unit = (form, parse_form("FADD st, st(1)"))
     return Bench(unit, Setup(st_values=(_exact(x), _exact(restore)) + (_exact(x),) * 6)), ""
-
-
-_CW = 0x037F  # the x87's default: round to nearest, 64-bit precision, exceptions masked
 
 
 def trig_argument(text: str) -> int:
@@ -218,32 +216,32 @@ def trig_argument(text: str) -> int:
         except ValueError:
             raise ValueError(f"the argument {text} is neither a number nor a multiple of Pi") \
                 from None
-        return f80.from_f64(struct.unpack("<Q", struct.pack("<d", value))[0])[0]
+        return f80.from_float(value)
     k, _, d = t.partition("Pi")
     if not re.fullmatch(r"\d*", k) or not re.fullmatch(r"(/\d+)?", d) or d == "/0":
         raise ValueError(f"the argument {text} is not kPi or kPi/d")
-    x = f80.pi(_CW)[0]
+    x = f80.pi(FNINIT_CW)[0]
     if k:
-        x = f80.mul(x, f80.from_int(int(k))[0], _CW)[0]
+        x = f80.mul(x, f80.from_int(int(k))[0], FNINIT_CW)[0]
     if d:
-        x = f80.div(x, f80.from_int(int(d[1:]))[0], _CW)[0]
+        x = f80.div(x, f80.from_int(int(d[1:]))[0], FNINIT_CW)[0]
     return x
 
 
 def _restore(x: int, fx: int) -> int:
     """An 80-bit r near x - fx with FADD(fx, r) = x exactly where the addends' precision
     allows it (it does at pi/4, where the argument's class would change), else x - fx."""
-    r = f80.sub(x, fx, _CW)[0]
+    r = f80.sub(x, fx, FNINIT_CW)[0]
     for step in (0, 1, -1, 2, -2, 3, -3):
-        if f80.add(fx, r + step, _CW)[0] == x:
+        if f80.add(fx, r + step, FNINIT_CW)[0] == x:
             return r + step
     return r
 
 
 def _exact(a: int) -> Fraction:
     """The value of a finite 80-bit encoding."""
-    sign, biased, sig = a >> 79 & 1, a >> 64 & 0x7FFF, a & ((1 << 64) - 1)
-    value = Fraction(sig) * Fraction(2) ** (max(biased, 1) - 16383 - 63)
+    sign, sig, exp = f80.exact(a)
+    value = Fraction(sig) * Fraction(2) ** exp
     return -value if sign else value
 
 

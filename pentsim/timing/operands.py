@@ -17,6 +17,7 @@ from collections.abc import Callable
 
 from pentsim.exec.memory import Memory
 from pentsim.exec.state import CpuState
+from pentsim.isa import f80
 from pentsim.isa.elementary import nearest_half_pi
 from pentsim.masm.program import Instr, Mem, Program, Reg
 
@@ -105,12 +106,12 @@ def trig_note(a: int) -> int:
     """FSIN/FCOS of the 80-bit `a`: ZERO, or TRIG_REDUCED and TRIG_BIG as bits (0: |x| <=
     pi/4 and |x| < 1/4). NaNs, infinities, unnormals and |x| >= 2**63 (which the CPU leaves
     alone) give 0."""
-    biased, sig = a >> 64 & 0x7FFF, a & ((1 << 64) - 1)
-    if biased == 0 and sig == 0:
-        return ZERO
-    if biased == 0x7FFF or not (sig >> 63 or biased == 0):
+    value = f80.exact(a)
+    if value is None:
         return 0
-    exponent = max(biased, 1) - 16383 - 63  # x = sig * 2**exponent
+    _, sig, exponent = value  # |x| = sig * 2**exponent
+    if sig == 0:
+        return ZERO
     if sig.bit_length() + exponent > 63:
         return 0
     k, r = nearest_half_pi(sig, exponent)

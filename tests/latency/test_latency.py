@@ -142,11 +142,12 @@ def test_trig_arguments_come_back(op: str, argument: str):
     # "+ FADD" lines: FADD ST, ST(1) with the restore value gives the argument back (bit for
     # bit where the two addends' precision allows, always at pi/4, where the class of the
     # argument would change), so every copy computes f of an argument of the same class.
+    from pentsim.exec.state import FNINIT_CW
     from pentsim.isa import f80
     from pentsim.timing.operands import trig_note as note
     x = instlat.trig_argument(argument)
-    fx = (f80.sin if op == "FSIN" else f80.cos)(x, instlat._CW)[0]
-    back = f80.add(fx, instlat._restore(x, fx), instlat._CW)[0]
+    fx = (f80.sin if op == "FSIN" else f80.cos)(x, FNINIT_CW)[0]
+    back = f80.add(fx, instlat._restore(x, fx), FNINIT_CW)[0]
     assert note(back) == note(x)
     if argument in ("Pi/4", "0.0"):
         assert back == x
